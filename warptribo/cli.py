@@ -1,0 +1,66 @@
+"""The ``warptribo`` command.
+
+Subcommands are registered in ``COMMANDS`` as ``name -> module``; each module
+provides ``add_arguments(parser)`` and ``main(args) -> int`` and keeps heavy
+imports inside ``main`` so ``warptribo --help`` stays fast. Bad input exits with
+code 2 and one line naming the field; a run that fails mid-way exits with 3.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import InputError, SimulationError
+
+COMMANDS = {
+    "list": "warptribo.commands.list_cmd",
+    "run": "warptribo.commands.run_cmd",
+    "fit": "warptribo.fitting.cli",
+    "psd": "warptribo.surfaces.cli",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2 (argparse's own convention too)
+        self.exit(2, f"warptribo: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = _Parser(prog="warptribo", description="Numerical tribology of (visco)elastic bodies.")
+    parser.add_argument("--version", action="version", version=f"warptribo {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name, modname in COMMANDS.items():
+        try:
+            mod = importlib.import_module(modname)
+        except ModuleNotFoundError as exc:
+            if exc.name and modname.startswith(exc.name):
+                continue  # a command whose module is not written yet
+            raise
+        p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_main=mod.main)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._main(args) or 0)
+    except InputError as exc:
+        print(f"warptribo: error: {exc}", file=sys.stderr)
+        return 2
+    except SimulationError as exc:
+        print(f"warptribo: run failed: {exc}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("warptribo: interrupted; results written so far are kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of the ``warptribo`` command line (see ``warptribo.cli``)."""

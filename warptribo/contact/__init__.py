@@ -1,0 +1,2 @@
+"""Contact mechanics: statistical rough-contact theories (Greenwood–Williamson,
+Persson) and the viscoelastic sliding-contact solver (Warp)."""

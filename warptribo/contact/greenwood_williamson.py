@@ -1,0 +1,75 @@
+"""Greenwood–Williamson (GW) asperity contact with exact F_n integrals.
+
+Summit heights are Gaussian with standard deviation ``sigma`` (here the summit-height
+and surface-height standard deviations are taken as equal, as in the thesis), all
+summits have tip radius ``R`` and areal density ``chi``. ``h`` is the separation of
+the reference plane (the mean plane of the summit heights) from the counter surface,
+made dimensionless by ``sigma``.
+
+    F_n(h) = integral_h^inf (s - h)^n phi(s) ds,  phi(s) = exp(-s^2/2)/sqrt(2 pi)
+           = Gamma(n+1) exp(-h^2/4) D_{-(n+1)}(h) / sqrt(2 pi)   (D: parabolic cylinder function)
+
+    p(h)      = (4/3) chi E' R^(1/2) sigma^(3/2) F_{3/2}(h)
+    A_r/A_n   = pi chi R sigma F_1(h)
+
+with E' the plane-strain composite modulus, 1/E' = (1-nu1^2)/E1 + (1-nu2^2)/E2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import special
+
+
+def F_n(n: float, h):
+    """Exact GW integral F_n(h) for n > -1 (any real h, vectorised).
+
+    Uses the parabolic-cylinder form for h >= 0 (no cancellation) and
+    the same form for h < 0, where D_{-(n+1)}(h) grows like exp(h^2/4) and the
+    product stays finite. Closed forms for n = 0 and n = 1 are used directly.
+    """
+    h = np.asarray(h, dtype=float)
+    if not n > -1:
+        raise ValueError(f"n: must be > -1, got {n}")
+    if n == 0:
+        return 0.5 * special.erfc(h / np.sqrt(2.0))
+    if n == 1:
+        return np.exp(-0.5 * h * h) / np.sqrt(2 * np.pi) - h * 0.5 * special.erfc(h / np.sqrt(2.0))
+    d, _ = special.pbdv(-(n + 1.0), h)
+    return special.gamma(n + 1.0) * np.exp(-0.25 * h * h) * d / np.sqrt(2 * np.pi)
+
+
+def composite_modulus(E1: float, nu1: float, E2: float = np.inf, nu2: float = 0.0) -> float:
+    """Plane-strain composite modulus E' with 1/E' = (1-nu1^2)/E1 + (1-nu2^2)/E2."""
+    inv = (1 - nu1 ** 2) / E1 + (0.0 if np.isinf(E2) else (1 - nu2 ** 2) / E2)
+    return 1.0 / inv
+
+
+def gw_pressure(h, E_prime: float, R: float, sigma: float, chi: float):
+    """Nominal contact pressure p = (4/3) chi E' R^0.5 sigma^1.5 F_3/2(h) [Pa] at h = d/sigma."""
+    return (4.0 / 3.0) * chi * E_prime * np.sqrt(R) * sigma ** 1.5 * F_n(1.5, h)
+
+
+def gw_area_fraction(h, R: float, sigma: float, chi: float):
+    """Real contact area fraction A_r/A_n = pi chi R sigma F_1(h)."""
+    return np.pi * chi * R * sigma * F_n(1.0, h)
+
+
+def gw_separation(p, E_prime: float, R: float, sigma: float, chi: float, h_lo: float = -10.0, h_hi: float = 40.0):
+    """Dimensionless separation h (= d/sigma) at which the GW pressure equals ``p`` [Pa].
+
+    Solved by bracketing root finding on log p (F_3/2 is strictly decreasing)."""
+    from scipy.optimize import brentq
+
+    p = np.atleast_1d(np.asarray(p, dtype=float))
+    if np.any(~np.isfinite(p)) or np.any(p <= 0):
+        raise ValueError("p: pressures must be finite and > 0")
+    c = (4.0 / 3.0) * chi * E_prime * np.sqrt(R) * sigma ** 1.5
+    out = np.empty_like(p)
+    for k, pk in enumerate(p):
+        target = np.log(pk / c)
+        f = lambda h: np.log(F_n(1.5, h)) - target  # noqa: E731
+        if f(h_lo) < 0 or f(h_hi) > 0:
+            raise ValueError(f"p: {pk:g} Pa is outside the range reachable with h in [{h_lo}, {h_hi}]")
+        out[k] = brentq(f, h_lo, h_hi, xtol=1e-14, rtol=1e-14)
+    return out

@@ -1,0 +1,132 @@
+"""One results format for every scene: ``summary.json`` + ``results.h5`` + PNG plots.
+
+``summary.json`` is flat JSON (scalars, lists, and one level of named values):
+scene, preset, device, warptribo version, wall time and the scene's results.
+``results.h5`` holds ``/parameters`` (attributes), ``/series/NAME`` (appendable
+tables with a ``columns`` attribute, flushed as they grow so an aborted run keeps
+what it wrote) and ``/arrays/NAME``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _jsonable(v.tolist())
+    if isinstance(v, (np.floating, float)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.bool_,)):
+        return bool(v)
+    if isinstance(v, Path):
+        return str(v)
+    return v
+
+
+def write_json(path: Path, data: dict) -> None:
+    """Write JSON atomically (temp file + rename) so readers never see half a file."""
+    path = Path(path)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(_jsonable(data), indent=2, sort_keys=False) + "\n")
+    os.replace(tmp, path)
+
+
+class Series:
+    """An appendable 2-D float64 table in results.h5."""
+
+    def __init__(self, writer: "ResultsWriter", name: str, columns: list[str]):
+        self.writer, self.name, self.columns = writer, name, list(columns)
+        grp = writer.h5.require_group("series")
+        if name in grp:
+            self.ds = grp[name]
+        else:
+            self.ds = grp.create_dataset(name, shape=(0, len(columns)), maxshape=(None, len(columns)),
+                                         dtype="f8", chunks=(256, len(columns)))
+            self.ds.attrs["columns"] = json.dumps(self.columns)
+
+    def append(self, row) -> None:
+        row = np.asarray(row, dtype=np.float64).reshape(-1, len(self.columns))
+        n = self.ds.shape[0]
+        self.ds.resize(n + row.shape[0], axis=0)
+        self.ds[n:] = row
+
+    def truncate(self, n_rows: int) -> None:
+        """Drop rows beyond ``n_rows`` (used when resuming from a checkpoint)."""
+        self.ds.resize(min(n_rows, self.ds.shape[0]), axis=0)
+
+    def read(self) -> dict[str, np.ndarray]:
+        data = self.ds[...]
+        return {c: data[:, k] for k, c in enumerate(self.columns)}
+
+
+class ResultsWriter:
+    """Writes one run's results into ``out_dir``."""
+
+    def __init__(self, out_dir, mode: str = "w"):
+        import h5py
+
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.h5_path = self.out_dir / "results.h5"
+        self.h5 = h5py.File(self.h5_path, mode)
+        self._series: dict[str, Series] = {}
+
+    def parameters(self, values: dict, group: str = "parameters") -> None:
+        grp = self.h5.require_group(group)
+        for k, v in values.items():
+            grp.attrs[k] = json.dumps(_jsonable(v)) if isinstance(v, (list, tuple, dict)) or v is None else v
+
+    def series(self, name: str, columns: list[str]) -> Series:
+        if name not in self._series:
+            self._series[name] = Series(self, name, columns)
+        return self._series[name]
+
+    def array(self, name: str, data, attrs: dict | None = None, **kwargs) -> None:
+        grp = self.h5.require_group("arrays")
+        if name in grp:
+            del grp[name]
+        ds = grp.create_dataset(name, data=np.asarray(data), **kwargs)
+        for k, v in (attrs or {}).items():
+            ds.attrs[k] = json.dumps(_jsonable(v)) if isinstance(v, (list, tuple, dict)) else v
+
+    def flush(self) -> None:
+        self.h5.flush()
+
+    def close(self) -> None:
+        if self.h5.id.valid:
+            self.h5.close()
+
+    def summary(self, data: dict) -> Path:
+        path = self.out_dir / "summary.json"
+        write_json(path, data)
+        return path
+
+    def plot_path(self, name: str) -> Path:
+        return self.out_dir / f"{name}.png"
+
+
+def read_summary(out_dir) -> dict:
+    return json.loads((Path(out_dir) / "summary.json").read_text())
+
+
+def read_series(out_dir, name: str) -> dict[str, np.ndarray]:
+    import h5py
+
+    with h5py.File(Path(out_dir) / "results.h5", "r") as h5:
+        ds = h5["series"][name]
+        cols = json.loads(ds.attrs["columns"])
+        data = ds[...]
+    return {c: data[:, k] for k, c in enumerate(cols)}

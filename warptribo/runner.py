@@ -1,0 +1,94 @@
+"""Run a scene: parameters -> model -> results folder.
+
+A scene's runner module provides a frozen dataclass ``Params`` and a function
+``run(params, ctx) -> dict`` returning the scene's named results (flat JSON). The
+runner writes series/arrays/plots through ``ctx.writer``; this module adds the
+common summary fields and turns failures into a kept, marked results folder.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import __version__
+from .errors import InputError, SimulationError
+from .params import as_dict
+from .progress import Progress
+from .results import ResultsWriter
+from .scene import Scene, load_scene
+
+_DEVICE_RE = re.compile(r"^(cpu|cuda|cuda:\d+)$")
+
+
+def check_device(device: str) -> str:
+    if not _DEVICE_RE.match(device or ""):
+        raise InputError(f"device: {device!r} is not allowed; allowed: cpu, cuda, cuda:N")
+    return device
+
+
+@dataclass
+class RunContext:
+    scene: Scene
+    preset: str
+    device: str
+    out_dir: Path
+    writer: ResultsWriter
+    quiet: bool = False
+    options: dict = field(default_factory=dict)   # extra CLI options (resume, view, record, ...)
+
+    def progress(self, total: float, desc: str | None = None, unit: str = "") -> Progress:
+        return Progress(total, desc or self.scene.name, unit=unit, enabled=not self.quiet)
+
+    def plot_path(self, name: str) -> Path:
+        return self.writer.plot_path(name)
+
+
+def default_out_dir(scene: str, preset: str) -> Path:
+    return Path("runs") / f"{Path(scene).stem}-{preset}"
+
+
+def run_scene(name: str, preset: str | None = None, device: str = "cpu", out_dir=None,
+              overrides: dict | None = None, quiet: bool = False, options: dict | None = None) -> dict:
+    """Run a scene and return its summary (also written to ``out_dir/summary.json``).
+
+    Raises :class:`InputError` for bad input (nothing is written) and
+    :class:`SimulationError` when the run fails mid-way (what was written is kept,
+    and ``summary.json`` says ``status: failed`` with the message).
+    """
+    check_device(device)
+    scene = load_scene(name)
+    preset = preset or scene.default_preset
+    params = scene.build_params(preset, overrides)
+    module = scene.module()
+    out_dir = Path(out_dir) if out_dir else default_out_dir(scene.name, preset)
+    options = dict(options or {})
+    resume = bool(options.get("resume"))
+    writer = ResultsWriter(out_dir, mode="a" if resume else "w")
+    ctx = RunContext(scene, preset, device, out_dir, writer, quiet, options)
+    head = {"scene": scene.name, "preset": preset, "device": device,
+            "warptribo_version": __version__, "physics": list(scene.physics)}
+    writer.parameters({**as_dict(params), "scene": scene.name, "preset": preset, "device": device})
+    t0 = time.perf_counter()
+    try:
+        results = module.run(params, ctx)
+    except (SimulationError, InputError) as exc:
+        writer.flush()
+        writer.summary({**head, "status": "failed", "error": str(exc),
+                        "wall_time_s": time.perf_counter() - t0})
+        writer.close()
+        raise
+    except Exception as exc:  # an unexpected crash: keep the files, say where it happened
+        writer.flush()
+        writer.summary({**head, "status": "failed", "error": f"{type(exc).__name__}: {exc}",
+                        "traceback": traceback.format_exc()[-4000:], "wall_time_s": time.perf_counter() - t0})
+        writer.close()
+        raise SimulationError(f"{scene.name} crashed: {type(exc).__name__}: {exc} "
+                              f"(partial results kept in {out_dir})") from exc
+    summary = {**head, "status": "ok", "wall_time_s": time.perf_counter() - t0, **results}
+    writer.summary(summary)
+    writer.close()
+    return summary
