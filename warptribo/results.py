@@ -17,13 +17,14 @@ from pathlib import Path
 import numpy as np
 
 
-def _jsonable(v):
+def jsonable(v):
+    """Plain-JSON copy of v (numpy scalars/arrays to Python, non-finite floats to null)."""
     if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
+        return {str(k): jsonable(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
+        return [jsonable(x) for x in v]
     if isinstance(v, np.ndarray):
-        return _jsonable(v.tolist())
+        return jsonable(v.tolist())
     if isinstance(v, (np.floating, float)):
         f = float(v)
         return f if math.isfinite(f) else None
@@ -40,7 +41,7 @@ def write_json(path: Path, data: dict) -> None:
     """Write JSON atomically (temp file + rename) so readers never see half a file."""
     path = Path(path)
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(_jsonable(data), indent=2, sort_keys=False) + "\n")
+    tmp.write_text(json.dumps(jsonable(data), indent=2, sort_keys=False) + "\n")
     os.replace(tmp, path)
 
 
@@ -87,7 +88,7 @@ class ResultsWriter:
     def parameters(self, values: dict, group: str = "parameters") -> None:
         grp = self.h5.require_group(group)
         for k, v in values.items():
-            grp.attrs[k] = json.dumps(_jsonable(v)) if isinstance(v, (list, tuple, dict)) or v is None else v
+            grp.attrs[k] = json.dumps(jsonable(v)) if isinstance(v, (list, tuple, dict)) or v is None else v
 
     def series(self, name: str, columns: list[str]) -> Series:
         if name not in self._series:
@@ -100,7 +101,7 @@ class ResultsWriter:
             del grp[name]
         ds = grp.create_dataset(name, data=np.asarray(data), **kwargs)
         for k, v in (attrs or {}).items():
-            ds.attrs[k] = json.dumps(_jsonable(v)) if isinstance(v, (list, tuple, dict)) else v
+            ds.attrs[k] = json.dumps(jsonable(v)) if isinstance(v, (list, tuple, dict)) else v
 
     def flush(self) -> None:
         self.h5.flush()

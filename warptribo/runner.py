@@ -18,7 +18,7 @@ from . import __version__
 from .errors import InputError, SimulationError
 from .params import as_dict
 from .progress import Progress
-from .results import ResultsWriter
+from .results import ResultsWriter, jsonable
 from .scene import Scene, load_scene
 
 _DEVICE_RE = re.compile(r"^(cpu|cuda|cuda:\d+)$")
@@ -88,7 +88,7 @@ def run_scene(name: str, preset: str | None = None, device: str = "cpu", out_dir
         writer.close()
         raise SimulationError(f"{scene.name} crashed: {type(exc).__name__}: {exc} "
                               f"(partial results kept in {out_dir})") from exc
-    summary = {**head, "status": "ok", "wall_time_s": time.perf_counter() - t0, **results}
+    summary = jsonable({**head, "status": "ok", "wall_time_s": time.perf_counter() - t0, **results})
     writer.summary(summary)
     writer.close()
     return summary

@@ -16,7 +16,14 @@ def warp():
     import warp as wp
 
     if not _initialised:
-        wp.config.quiet = True
+        import logging
+
+        # quiet start-up (Warp >= 1.10 uses log levels; older versions a `quiet` flag)
+        if hasattr(wp.config, "log_level"):
+            wp.config.log_level = logging.WARNING
+        else:  # pragma: no cover
+            wp.config.quiet = True
+        wp.config.enable_backward = False   # no adjoints needed: halves compile time
         if os.environ.get("WARP_CACHE_PATH"):
             wp.config.kernel_cache_dir = os.environ["WARP_CACHE_PATH"]
         wp.init()

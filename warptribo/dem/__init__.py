@@ -1,0 +1,1 @@
+"""Discrete element method (Warp): viscoelastic spheres in containers with polygon walls."""

@@ -1,0 +1,384 @@
+"""Warp kernels of the DEM engine (one Warp module: one cold compile).
+
+Everything is float64: at dt = 5e-7 s a particle creeping at 1 mm/s moves 5e-10 m
+per step, far below the float32 spacing of positions near 0.3 m (3e-8 m), and
+resting overlaps of about 1 um would keep only ~1.5 digits in float32.
+
+Layout: per-particle arrays indexed by particle id; neighbour and wall-contact
+slots are flat arrays ``[i * max_slots + s]``. Each particle gathers the forces of
+its own contacts (a full neighbour list, every pair seen from both sides with the
+same arithmetic), so no float atomics touch the state: results are bit-identical
+run to run on any device, and the pair forces are exact negatives of each other.
+"""
+
+import warp as wp
+
+# error codes written to err[0] (largest wins)
+ERR_OVERFLOW_CELL = 1
+ERR_OVERFLOW_NBR = 2
+ERR_OVERFLOW_WALL = 3
+ERR_OVERLAP = 4
+ERR_NAN = 5
+
+
+@wp.func
+def cell_of(p: wp.vec3d, origin: wp.vec3d, inv_cell: wp.float64, dims: wp.vec3i):
+    cx = wp.int32(wp.floor((p[0] - origin[0]) * inv_cell))
+    cy = wp.int32(wp.floor((p[1] - origin[1]) * inv_cell))
+    cz = wp.int32(wp.floor((p[2] - origin[2]) * inv_cell))
+    cx = wp.clamp(cx, 0, dims[0] - 1)
+    cy = wp.clamp(cy, 0, dims[1] - 1)
+    cz = wp.clamp(cz, 0, dims[2] - 1)
+    return wp.vec3i(cx, cy, cz)
+
+
+@wp.kernel
+def bin_particles(x: wp.array(dtype=wp.vec3d), active: wp.array(dtype=wp.int32),
+                  origin: wp.vec3d, inv_cell: wp.float64, dims: wp.vec3i,
+                  cell_count: wp.array(dtype=wp.int32), cell_items: wp.array(dtype=wp.int32),
+                  max_per_cell: int, err: wp.array(dtype=wp.int32)):
+    i = wp.tid()
+    if active[i] == 0:
+        return
+    c = cell_of(x[i], origin, inv_cell, dims)
+    flat = (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+    slot = wp.atomic_add(cell_count, flat, 1)
+    if slot < max_per_cell:
+        cell_items[flat * max_per_cell + slot] = i
+    else:
+        wp.atomic_max(err, 0, ERR_OVERFLOW_CELL)
+
+
+@wp.kernel
+def build_neighbors(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float64),
+                    active: wp.array(dtype=wp.int32),
+                    origin: wp.vec3d, inv_cell: wp.float64, dims: wp.vec3i,
+                    cell_count: wp.array(dtype=wp.int32), cell_items: wp.array(dtype=wp.int32),
+                    max_per_cell: int, skin: wp.float64,
+                    old_nbr: wp.array(dtype=wp.int32), old_count: wp.array(dtype=wp.int32),
+                    old_hist: wp.array(dtype=wp.vec3d),
+                    nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                    hist: wp.array(dtype=wp.vec3d), max_nbr: int,
+                    x_ref: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
+    i = wp.tid()
+    x_ref[i] = x[i]
+    base = i * max_nbr
+    if active[i] == 0:
+        count[i] = 0
+        return
+    xi = x[i]
+    ri = radius[i]
+    c = cell_of(xi, origin, inv_cell, dims)
+    n = int(0)
+    for dz in range(-1, 2):
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                cx = c[0] + dx
+                cy = c[1] + dy
+                cz = c[2] + dz
+                if cx >= 0 and cx < dims[0] and cy >= 0 and cy < dims[1] and cz >= 0 and cz < dims[2]:
+                    flat = (cz * dims[1] + cy) * dims[0] + cx
+                    m = wp.min(cell_count[flat], max_per_cell)
+                    for k in range(m):
+                        j = cell_items[flat * max_per_cell + k]
+                        if j != i:
+                            cut = ri + radius[j] + skin
+                            if wp.length_sq(x[j] - xi) < cut * cut:
+                                if n < max_nbr:
+                                    nbr[base + n] = j
+                                    n += 1
+                                else:
+                                    wp.atomic_max(err, 0, ERR_OVERFLOW_NBR)
+    # insertion sort by partner id: the summation order is then independent of binning order
+    for a in range(1, n):
+        key = nbr[base + a]
+        b = a - 1
+        while b >= 0 and nbr[base + b] > key:
+            nbr[base + b + 1] = nbr[base + b]
+            b -= 1
+        nbr[base + b + 1] = key
+    count[i] = n
+    # carry the tangential history over from the old (sorted) list by a merge
+    no = old_count[i]
+    k = int(0)
+    for a in range(n):
+        j = nbr[base + a]
+        while k < no and old_nbr[base + k] < j:
+            k += 1
+        h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+        if k < no and old_nbr[base + k] == j:
+            h = old_hist[base + k]
+        hist[base + a] = h
+
+
+@wp.func
+def closest_on_segment(p: wp.vec3d, a: wp.vec3d, b: wp.vec3d):
+    ab = b - a
+    t = wp.dot(p - a, ab) / wp.dot(ab, ab)
+    t = wp.clamp(t, wp.float64(0.0), wp.float64(1.0))
+    return a + ab * t
+
+
+@wp.func
+def closest_on_polygon(p: wp.vec3d, wall_v: wp.array(dtype=wp.vec3d), base: int, nv: int, nrm: wp.vec3d):
+    """Closest point of a convex planar polygon (vertices counter-clockwise about nrm)."""
+    v0 = wall_v[base]
+    q = p - nrm * wp.dot(p - v0, nrm)
+    inside = int(1)
+    for k in range(nv):
+        a = wall_v[base + k]
+        b = wall_v[base + (k + 1) % nv]
+        if wp.dot(wp.cross(b - a, q - a), nrm) < wp.float64(0.0):
+            inside = int(0)
+    best = q
+    if inside == 0:
+        best_d = wp.float64(1.0e300)
+        for k in range(nv):
+            cpt = closest_on_segment(p, wall_v[base + k], wall_v[base + (k + 1) % nv])
+            d2 = wp.length_sq(p - cpt)
+            if d2 < best_d:
+                best_d = d2
+                best = cpt
+    return best
+
+
+@wp.kernel
+def build_wall_candidates(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float64),
+                          active: wp.array(dtype=wp.int32),
+                          wall_v: wp.array(dtype=wp.vec3d), wall_nv: wp.array(dtype=wp.int32),
+                          wall_n: wp.array(dtype=wp.vec3d), n_walls: int, skin: wp.float64,
+                          old_wc: wp.array(dtype=wp.int32), old_count: wp.array(dtype=wp.int32),
+                          old_hist: wp.array(dtype=wp.vec3d),
+                          wc: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                          hist: wp.array(dtype=wp.vec3d), max_wc: int, err: wp.array(dtype=wp.int32)):
+    i = wp.tid()
+    base = i * max_wc
+    if active[i] == 0:
+        count[i] = 0
+        return
+    p = x[i]
+    cut = radius[i] + skin
+    n = int(0)
+    for w in range(n_walls):
+        c = closest_on_polygon(p, wall_v, w * 4, wall_nv[w], wall_n[w])
+        if wp.length_sq(p - c) < cut * cut and wp.dot(p - c, wall_n[w]) > -skin:
+            if n < max_wc:
+                wc[base + n] = w
+                n += 1
+            else:
+                wp.atomic_max(err, 0, ERR_OVERFLOW_WALL)
+    count[i] = n
+    no = old_count[i]
+    k = int(0)
+    for a in range(n):
+        w = wc[base + a]
+        while k < no and old_wc[base + k] < w:
+            k += 1
+        h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+        if k < no and old_wc[base + k] == w:
+            h = old_hist[base + k]
+        hist[base + a] = h
+
+
+@wp.func
+def contact_force(n: wp.vec3d, overlap: wp.float64, v_rel: wp.vec3d, xi_old: wp.vec3d,
+                  kn: wp.float64, gamma_n: wp.float64, kt: wp.float64, gamma_t: wp.float64,
+                  mu: wp.float64, dt: wp.float64):
+    """Hertz–Kuwabara–Kono normal force and Cundall tangential spring with Coulomb limit.
+
+    n points from the particle to its partner, v_rel is the particle's velocity relative
+    to the partner at the contact point. Returns (Fn >= 0, F_t on the particle, new xi_t).
+        F_n = k_n xi^1.5 + gamma_n xi^0.5 v_n   (v_n = dot(v_rel, n), approach > 0), F_n >= 0
+        F_t* = -k_t xi_t - gamma_t v_t,  |F_t| <= mu F_n, spring held at mu F_n / k_t when sliding
+    """
+    zero = wp.float64(0.0)
+    vn = wp.dot(v_rel, n)
+    sq = wp.sqrt(overlap)
+    fn = kn * overlap * sq + gamma_n * sq * vn
+    if fn < zero:
+        fn = zero
+    vt = v_rel - n * vn
+    # keep the spring in the current tangent plane, with its length unchanged
+    len_old = wp.length(xi_old)
+    xi = xi_old - n * wp.dot(n, xi_old)
+    len_new = wp.length(xi)
+    if len_new > zero:
+        xi = xi * (len_old / len_new)
+    xi = xi + vt * dt
+    ft = -(xi * kt) - vt * gamma_t
+    ft_len = wp.length(ft)
+    cap = mu * fn
+    if ft_len > cap:
+        if ft_len > zero:
+            ft = ft * (cap / ft_len)
+        xi = -(ft + vt * gamma_t) / kt
+    return fn, ft, xi
+
+
+@wp.kernel
+def particle_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                    radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
+                    nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                    hist: wp.array(dtype=wp.vec3d), max_nbr: int,
+                    kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
+                    gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
+                    f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d),
+                    fn_out: wp.array(dtype=wp.float64), err: wp.array(dtype=wp.int32)):
+    """Particle–particle contacts; writes (not adds) f and t of particle i."""
+    i = wp.tid()
+    zero = wp.float64(0.0)
+    half = wp.float64(0.5)
+    fi = wp.vec3d(zero, zero, zero)
+    ti = wp.vec3d(zero, zero, zero)
+    base = i * max_nbr
+    if active[i] != 0:
+        xi_ = x[i]
+        ri = radius[i]
+        for s in range(count[i]):
+            j = nbr[base + s]
+            d = x[j] - xi_
+            dist = wp.length(d)
+            rj = radius[j]
+            overlap = ri + rj - dist
+            fn_out[base + s] = zero
+            if active[j] == 0 or overlap <= zero:
+                hist[base + s] = wp.vec3d(zero, zero, zero)  # contact ends: spring dropped
+                continue
+            if overlap > max_overlap_ratio * wp.min(ri, rj):
+                wp.atomic_max(err, 0, ERR_OVERLAP)
+            n = d / dist
+            # lever arms to the middle of the overlap: torques then conserve angular momentum
+            arm_i = n * (ri - half * overlap)
+            arm_j = -n * (rj - half * overlap)
+            v_rel = (v[i] + wp.cross(w[i], arm_i)) - (v[j] + wp.cross(w[j], arm_j))
+            kn = kn_const
+            if kn <= zero:
+                kn = wp.float64(4.0 / 3.0) * e_eff * wp.sqrt(ri * rj / (ri + rj))
+            fn, ft, xi_new = contact_force(n, overlap, v_rel, hist[base + s], kn, gamma_n, kt, gamma_t, mu, dt)
+            hist[base + s] = xi_new
+            fn_out[base + s] = fn
+            fi = fi + ft - n * fn
+            ti = ti + wp.cross(arm_i, ft)
+    f[i] = fi
+    t[i] = ti
+
+
+@wp.kernel
+def wall_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
+                wall_v: wp.array(dtype=wp.vec3d), wall_nv: wp.array(dtype=wp.int32),
+                wall_n: wp.array(dtype=wp.vec3d), wall_group: wp.array(dtype=wp.int32),
+                wall_on: wp.array(dtype=wp.int64), wall_off: wp.array(dtype=wp.int64),
+                step: wp.array(dtype=wp.int64),
+                wc: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                hist: wp.array(dtype=wp.vec3d), max_wc: int,
+                kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
+                gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
+                cpoint: wp.array(dtype=wp.vec3d), cdist: wp.array(dtype=wp.float64),
+                wf_n: wp.array(dtype=wp.vec3d), wf_t: wp.array(dtype=wp.vec3d),
+                f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
+    """Particle–wall contacts (face, edge, vertex of one-sided convex polygons); adds to f, t.
+
+    wf_n / wf_t receive the normal and friction force that the particle exerts ON the
+    wall, per contact slot, for the wall-force diagnostics.
+    """
+    i = wp.tid()
+    zero = wp.float64(0.0)
+    none = wp.float64(-1.0)
+    base = i * max_wc
+    nc = count[i]
+    if active[i] == 0:
+        return
+    p = x[i]
+    r = radius[i]
+    now = step[0]
+    # pass 1: candidate contact points (front side of the wall only, within the radius)
+    for s in range(nc):
+        k = wc[base + s]
+        cdist[base + s] = none
+        if now >= wall_on[k] and now < wall_off[k]:
+            c = closest_on_polygon(p, wall_v, k * 4, wall_nv[k], wall_n[k])
+            dist = wp.length(p - c)
+            if wp.dot(p - wall_v[k * 4], wall_n[k]) > zero and dist < r:
+                cpoint[base + s] = c
+                cdist[base + s] = dist
+    # pass 2: one contact per plane (closest point of a union of coplanar polygons) and
+    # no feature counted twice (shared edges and vertices give the same point)
+    tol = wp.float64(1.0e-9) * r
+    for s in range(nc):
+        keep = int(0)
+        ds = cdist[base + s]
+        if ds >= zero:
+            keep = int(1)
+            gs = wall_group[wc[base + s]]
+            for s2 in range(nc):
+                d2 = cdist[base + s2]
+                if s2 != s and d2 >= zero:
+                    if wall_group[wc[base + s2]] == gs:
+                        if d2 < ds or (d2 == ds and s2 < s):
+                            keep = int(0)
+                    elif s2 < s and wp.length(cpoint[base + s2] - cpoint[base + s]) < tol:
+                        keep = int(0)
+        if keep == 0:
+            hist[base + s] = wp.vec3d(zero, zero, zero)
+            wf_n[base + s] = wp.vec3d(zero, zero, zero)
+            wf_t[base + s] = wp.vec3d(zero, zero, zero)
+            continue
+        c = cpoint[base + s]
+        arm = c - p
+        overlap = r - ds
+        if overlap > max_overlap_ratio * r:
+            wp.atomic_max(err, 0, ERR_OVERLAP)
+        n = arm / ds
+        v_rel = v[i] + wp.cross(w[i], arm)
+        kn = kn_const
+        if kn <= zero:
+            kn = wp.float64(4.0 / 3.0) * e_eff * wp.sqrt(r)
+        fn, ft, xi_new = contact_force(n, overlap, v_rel, hist[base + s], kn, gamma_n, kt, gamma_t, mu, dt)
+        hist[base + s] = xi_new
+        f[i] = f[i] + ft - n * fn
+        t[i] = t[i] + wp.cross(arm, ft)
+        wf_n[base + s] = n * fn
+        wf_t[base + s] = -ft
+
+
+@wp.kernel
+def integrate(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+              f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d),
+              inv_mass: wp.array(dtype=wp.float64), inv_inertia: wp.array(dtype=wp.float64),
+              active: wp.array(dtype=wp.int32), gravity: wp.vec3d, kick_dt: wp.float64, drift_dt: wp.float64,
+              kill_z: wp.float64, x_ref: wp.array(dtype=wp.vec3d), half_skin: wp.float64,
+              retired_step: wp.array(dtype=wp.int64), step: wp.array(dtype=wp.int64),
+              rebuild: wp.array(dtype=wp.int32), err: wp.array(dtype=wp.int32)):
+    """Central differences: v(t+dt/2) = v(t-dt/2) + a(t) dt, x(t+dt) = x(t) + v(t+dt/2) dt
+    (the first call uses kick_dt = dt/2: v(dt/2) = v(0) + a(0) dt/2); same for rotation."""
+    i = wp.tid()
+    if active[i] == 0:
+        return
+    vi = v[i] + (f[i] * inv_mass[i] + gravity) * kick_dt
+    wi = w[i] + t[i] * (inv_inertia[i] * kick_dt)
+    xi = x[i] + vi * drift_dt
+    if not (wp.isfinite(xi) and wp.isfinite(vi) and wp.isfinite(wi)):
+        wp.atomic_max(err, 0, ERR_NAN)
+    zero = wp.float64(0.0)
+    if xi[2] < kill_z:
+        # retired: stays where it left, costs nothing more
+        active[i] = 0
+        retired_step[i] = step[0] + wp.int64(1)
+        vi = wp.vec3d(zero, zero, zero)
+        wi = wp.vec3d(zero, zero, zero)
+    x[i] = xi
+    v[i] = vi
+    w[i] = wi
+    if wp.length_sq(xi - x_ref[i]) > half_skin * half_skin:
+        rebuild[0] = 1
+
+
+@wp.kernel
+def advance_step(step: wp.array(dtype=wp.int64)):
+    step[0] = step[0] + wp.int64(1)
+
+
+@wp.kernel
+def set_flag(flag: wp.array(dtype=wp.int32)):
+    flag[0] = 1

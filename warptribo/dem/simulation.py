@@ -1,0 +1,437 @@
+"""The DEM engine: state on a Warp device, a step loop, and host-side read-outs.
+
+One step (central differences, forces at integer times):
+    [rebuild neighbour and wall-candidate lists if some particle moved > skin/2]
+    F(t) from particle and wall contacts at x(t) (velocities v(t - dt/2))
+    v(t + dt/2) = v(t - dt/2) + a(t) dt,  x(t + dt) = x(t) + v(t + dt/2) dt
+The very first step uses v(dt/2) = v(0) + a(0) dt/2. A chunk of steps is captured
+once as a graph (a CUDA graph on GPUs, a recorded launch list on the CPU; the
+rebuild is a conditional node), so per-launch Python overhead is paid only once.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, SimulationError
+from ..params import param, validate
+from ..warp_util import resolve_device, warp
+from .contact_law import ContactLaw, hertz_collision_time, sphere_inertia, sphere_mass
+from .walls import Wall, coplanar_groups
+
+
+@dataclass(frozen=True)
+class DemConfig:
+    dt: float = param(5e-7, lo=0.0, lo_open=True, units="s")
+    gravity: list[float] = param([0.0, 0.0, -9.81], units="m/s^2")
+    skin: float = param(0.0, lo=0.0, units="m", doc="Verlet skin; 0 means 0.2 * the largest radius")
+    max_neighbors: int = param(32, lo=1, hi=512)
+    max_per_cell: int = param(16, lo=1, hi=512)
+    max_wall_contacts: int = param(8, lo=1, hi=64)
+    kill_z: float = param(-1.0e30, units="m", doc="particles whose centre falls below are retired")
+    max_overlap_ratio: float = param(0.2, lo=0.0, hi=1.0, lo_open=True,
+                                     doc="overlap / radius above which the run stops (runaway overlap)")
+    impact_speed_max: float = param(1.0, lo=0.0, lo_open=True, units="m/s",
+                                    doc="largest expected impact speed, for the time-step guard")
+    graph_chunk: int = param(100, lo=1, hi=100000, doc="steps per captured graph")
+    rebuild_every_step: bool = param(False, doc="rebuild neighbour lists every step (for checks)")
+    use_graph: bool = param(True, doc="replay chunks of steps as a captured graph (CUDA graph / CPU recording)")
+    domain_lo: list[float] = param([], doc="cell-grid box corner (default: from walls and particles)")
+    domain_hi: list[float] = param([])
+
+    def __post_init__(self):
+        validate(self)
+        if len(self.gravity) != 3:
+            raise InputError("gravity: needs 3 components")
+        if len(self.domain_lo) not in (0, 3) or len(self.domain_hi) != len(self.domain_lo):
+            raise InputError("domain_lo/domain_hi: both empty or both 3 components")
+
+
+@dataclass
+class Particles:
+    """Initial particle state (host arrays, SI)."""
+    x: np.ndarray                 # (N, 3) m
+    radius: np.ndarray            # (N,) m
+    density: np.ndarray           # (N,) kg/m^3
+    v: np.ndarray | None = None   # (N, 3) m/s
+    w: np.ndarray | None = None   # (N, 3) rad/s
+    inertia_factor: np.ndarray | float = 1.0   # multiplies (2/5) m R^2 (huge: a sphere that cannot turn)
+
+    def __post_init__(self):
+        self.x = np.ascontiguousarray(self.x, dtype=np.float64).reshape(-1, 3)
+        n = len(self.x)
+        self.radius = np.broadcast_to(np.asarray(self.radius, dtype=np.float64), (n,)).copy()
+        self.density = np.broadcast_to(np.asarray(self.density, dtype=np.float64), (n,)).copy()
+        self.inertia_factor = np.broadcast_to(np.asarray(self.inertia_factor, dtype=np.float64), (n,)).copy()
+        self.v = np.zeros((n, 3)) if self.v is None else np.ascontiguousarray(self.v, dtype=np.float64).reshape(n, 3)
+        self.w = np.zeros((n, 3)) if self.w is None else np.ascontiguousarray(self.w, dtype=np.float64).reshape(n, 3)
+        if n == 0:
+            raise InputError("particles: need at least one particle")
+        for name in ("x", "radius", "density", "v", "w"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise InputError(f"particles.{name}: values must be finite")
+        if np.any(self.radius <= 0):
+            raise InputError("particles.radius: must be > 0")
+        if np.any(self.inertia_factor <= 0):
+            raise InputError("particles.inertia_factor: must be > 0")
+        if np.any(self.density <= 0):
+            raise InputError("particles.density: must be > 0")
+
+    @property
+    def mass(self) -> np.ndarray:
+        return sphere_mass(self.radius, self.density)
+
+
+@dataclass
+class StepStats:
+    rebuilds: int = 0
+    steps: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+_ERRORS = {1: "a grid cell holds more particles than max_per_cell (raise max_per_cell)",
+           2: "a particle has more neighbours than max_neighbors (raise max_neighbors or reduce the skin)",
+           3: "a particle is near more walls than max_wall_contacts (raise max_wall_contacts)",
+           4: "runaway overlap: a contact overlap exceeded max_overlap_ratio * radius "
+              "(time step too large for the impact speeds, or particles created overlapping)",
+           5: "NaN or infinite particle state"}
+
+
+class Simulation:
+    def __init__(self, particles: Particles, walls: list[Wall], law: ContactLaw, config: DemConfig,
+                 device: str = "cpu"):
+        wp = warp()
+        from . import dem_kernels as K
+
+        self.K, self.wp = K, wp
+        self.law, self.config = law, config
+        self.device = resolve_device(device)
+        self.n = len(particles.x)
+        self.walls = list(walls)
+        self.stats = StepStats()
+        self.warnings: list[str] = []
+        mass = particles.mass
+        inertia = sphere_inertia(mass, particles.radius) * particles.inertia_factor
+        self.mass_host = mass
+        self.inertia_host = inertia
+        self.radius_host = particles.radius.copy()
+        r_max = float(particles.radius.max())
+        self.skin = config.skin if config.skin > 0 else 0.2 * r_max
+        self._check_time_step(particles)
+
+        dev = self.device
+        f64, v3 = wp.float64, wp.vec3d
+        n = self.n
+        self.x = wp.array(particles.x, dtype=v3, device=dev)
+        self.v = wp.array(particles.v, dtype=v3, device=dev)
+        self.w = wp.array(particles.w, dtype=v3, device=dev)
+        self.f = wp.zeros(n, dtype=v3, device=dev)
+        self.t = wp.zeros(n, dtype=v3, device=dev)
+        self.radius = wp.array(particles.radius, dtype=f64, device=dev)
+        self.inv_mass = wp.array(1.0 / mass, dtype=f64, device=dev)
+        self.inv_inertia = wp.array(1.0 / inertia, dtype=f64, device=dev)
+        self.active = wp.ones(n, dtype=wp.int32, device=dev)
+        self.retired_step = wp.full(n, -1, dtype=wp.int64, device=dev)
+        self.x_ref = wp.zeros(n, dtype=v3, device=dev)
+        self.step_ctr = wp.zeros(1, dtype=wp.int64, device=dev)
+        self.rebuild_ctr = wp.zeros(1, dtype=wp.int64, device=dev)
+        self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=dev)
+        self.err = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.started = False
+
+        # neighbour lists (A: current, B: scratch of a rebuild)
+        mn, mw = config.max_neighbors, config.max_wall_contacts
+        self.nbr = wp.zeros(n * mn, dtype=wp.int32, device=dev)
+        self.nbr_count = wp.zeros(n, dtype=wp.int32, device=dev)
+        self.hist = wp.zeros(n * mn, dtype=v3, device=dev)
+        self.nbr_b = wp.zeros_like(self.nbr)
+        self.nbr_count_b = wp.zeros_like(self.nbr_count)
+        self.hist_b = wp.zeros_like(self.hist)
+        self.pp_fn = wp.zeros(n * mn, dtype=f64, device=dev)
+
+        self.wc = wp.zeros(n * mw, dtype=wp.int32, device=dev)
+        self.wc_count = wp.zeros(n, dtype=wp.int32, device=dev)
+        self.whist = wp.zeros(n * mw, dtype=v3, device=dev)
+        self.wc_b = wp.zeros_like(self.wc)
+        self.wc_count_b = wp.zeros_like(self.wc_count)
+        self.whist_b = wp.zeros_like(self.whist)
+        self.cpoint = wp.zeros(n * mw, dtype=v3, device=dev)
+        self.cdist = wp.zeros(n * mw, dtype=f64, device=dev)
+        self.wf_n = wp.zeros(n * mw, dtype=v3, device=dev)
+        self.wf_t = wp.zeros(n * mw, dtype=v3, device=dev)
+
+        self._setup_walls()
+        self._setup_grid(particles)
+        self._graph = None
+        self._graph_steps = 0
+
+    # ------------------------------------------------------------------ set-up
+    def _check_time_step(self, p: Particles) -> None:
+        law, cfg = self.law, self.config
+        m = p.mass
+        k = int(np.argmin(m))
+        r, mk = float(p.radius[k]), float(m[k])
+        v = cfg.impact_speed_max
+        t_pp = hertz_collision_time(mk / 2.0, law.kn_pp(r, r), v)
+        t_pw = hertz_collision_time(mk, law.kn_pw(r), v)
+        self.t_n = min(t_pp, t_pw)
+        ratio = cfg.dt / self.t_n
+        self.dt_ratio = ratio
+        if ratio > 0.1:
+            raise InputError(f"dt: {cfg.dt:g} s is above t_n/10 = {self.t_n / 10:g} s (Hertz collision time "
+                             f"{self.t_n:g} s at the largest expected impact speed {v:g} m/s); "
+                             f"allowed: dt <= {self.t_n / 10:g} s")
+        if ratio > 0.02:
+            msg = (f"dt = {cfg.dt:g} s is above t_n/50 = {self.t_n / 50:g} s at {v:g} m/s: "
+                   f"contact forces are resolved with fewer than 50 steps")
+            self.warnings.append(msg)
+            warnings.warn(msg, stacklevel=3)
+
+    def _setup_walls(self) -> None:
+        wp, dev = self.wp, self.device
+        nw = max(len(self.walls), 1)
+        verts = np.zeros((nw * 4, 3))
+        nv = np.zeros(nw, dtype=np.int32)
+        nrm = np.zeros((nw, 3))
+        on = np.zeros(nw, dtype=np.int64)
+        off = np.zeros(nw, dtype=np.int64)   # a dummy wall (no walls) is never on
+        dt = self.config.dt
+        for k, w in enumerate(self.walls):
+            v = np.asarray(w.vertices, dtype=float)
+            verts[4 * k:4 * k + len(v)] = v
+            nv[k] = len(v)
+            nrm[k] = w.normal
+            on[k] = int(math.ceil(w.on_time / dt - 1e-9))
+            off[k] = np.iinfo(np.int64).max if math.isinf(w.off_time) else int(math.ceil(w.off_time / dt - 1e-9))
+        if not self.walls:
+            nv[0] = 3
+            verts[:3] = [[0, 0, -1e30], [1, 0, -1e30], [0, 1, -1e30]]
+            nrm[0] = [0, 0, 1]
+        groups = coplanar_groups(self.walls) if self.walls else np.zeros(1, dtype=np.int32)
+        self.n_walls = len(self.walls)
+        self.wall_v = wp.array(verts, dtype=wp.vec3d, device=dev)
+        self.wall_nv = wp.array(nv, dtype=wp.int32, device=dev)
+        self.wall_n = wp.array(nrm, dtype=wp.vec3d, device=dev)
+        self.wall_group = wp.array(groups, dtype=wp.int32, device=dev)
+        self.wall_on = wp.array(on, dtype=wp.int64, device=dev)
+        self.wall_off = wp.array(off, dtype=wp.int64, device=dev)
+        self.wall_on_steps, self.wall_off_steps = on, off
+
+    def _setup_grid(self, p: Particles) -> None:
+        cfg = self.config
+        r_max = float(p.radius.max())
+        cell = 2.0 * r_max + self.skin
+        if cfg.domain_lo:
+            lo, hi = np.asarray(cfg.domain_lo, float), np.asarray(cfg.domain_hi, float)
+        else:
+            pts = [p.x - r_max, p.x + r_max]
+            for w in self.walls:
+                pts.append(np.asarray(w.vertices, float))
+            allp = np.vstack(pts)
+            lo, hi = allp.min(axis=0) - cell, allp.max(axis=0) + cell
+            if cfg.kill_z > -1e29:
+                lo[2] = max(lo[2], cfg.kill_z - cell)
+        dims = np.maximum(np.ceil((hi - lo) / cell).astype(int), 1)
+        if np.prod(dims.astype(float)) > 5e7:
+            raise InputError(f"domain: the cell grid {tuple(dims)} is too large; give domain_lo/domain_hi")
+        self.grid_origin = self.wp.vec3d(*lo)
+        self.grid_inv_cell = 1.0 / cell
+        self.grid_dims = self.wp.vec3i(*[int(d) for d in dims])
+        ncell = int(np.prod(dims))
+        self.cell_count = self.wp.zeros(ncell, dtype=self.wp.int32, device=self.device)
+        self.cell_items = self.wp.zeros(ncell * cfg.max_per_cell, dtype=self.wp.int32, device=self.device)
+
+    # ------------------------------------------------------------------ kernels
+    def _rebuild(self) -> None:
+        wp, K, cfg, n, dev = self.wp, self.K, self.config, self.n, self.device
+        self.cell_count.zero_()
+        wp.launch(K.bin_particles, n, inputs=[self.x, self.active, self.grid_origin, self.grid_inv_cell,
+                                              self.grid_dims, self.cell_count, self.cell_items,
+                                              cfg.max_per_cell, self.err], device=dev)
+        wp.launch(K.build_neighbors, n, inputs=[
+            self.x, self.radius, self.active, self.grid_origin, self.grid_inv_cell, self.grid_dims,
+            self.cell_count, self.cell_items, cfg.max_per_cell, self.skin,
+            self.nbr, self.nbr_count, self.hist, self.nbr_b, self.nbr_count_b, self.hist_b,
+            cfg.max_neighbors, self.x_ref, self.err], device=dev)
+        wp.copy(self.nbr, self.nbr_b)
+        wp.copy(self.nbr_count, self.nbr_count_b)
+        wp.copy(self.hist, self.hist_b)
+        wp.launch(K.build_wall_candidates, n, inputs=[
+            self.x, self.radius, self.active, self.wall_v, self.wall_nv, self.wall_n, self.n_walls, self.skin,
+            self.wc, self.wc_count, self.whist, self.wc_b, self.wc_count_b, self.whist_b,
+            cfg.max_wall_contacts, self.err], device=dev)
+        wp.copy(self.wc, self.wc_b)
+        wp.copy(self.wc_count, self.wc_count_b)
+        wp.copy(self.whist, self.whist_b)
+        self.rebuild_flag.zero_()
+        wp.launch(K.advance_step, 1, inputs=[self.rebuild_ctr], device=dev)
+
+    def _forces(self) -> None:
+        wp, K, cfg, law, n, dev = self.wp, self.K, self.config, self.law, self.n, self.device
+        e_pp, e_pw = law.e_eff_pp, law.e_eff_pw
+        wp.launch(K.particle_forces, n, inputs=[
+            self.x, self.v, self.w, self.radius, self.active, self.nbr, self.nbr_count, self.hist,
+            cfg.max_neighbors, law.kn, e_pp, law.gamma_n, law.kt, law.gamma_t, law.mu_pp, cfg.dt,
+            cfg.max_overlap_ratio, self.f, self.t, self.pp_fn, self.err], device=dev)
+        if self.n_walls:
+            wp.launch(K.wall_forces, n, inputs=[
+                self.x, self.v, self.w, self.radius, self.active, self.wall_v, self.wall_nv, self.wall_n,
+                self.wall_group, self.wall_on, self.wall_off, self.step_ctr, self.wc, self.wc_count,
+                self.whist, cfg.max_wall_contacts, law.kn, e_pw, law.gamma_n, law.kt, law.gamma_t,
+                law.mu_pw, cfg.dt, cfg.max_overlap_ratio, self.cpoint, self.cdist, self.wf_n, self.wf_t,
+                self.f, self.t, self.err], device=dev)
+
+    def _integrate(self, kick_dt: float) -> None:
+        wp, K, cfg = self.wp, self.K, self.config
+        wp.launch(K.integrate, self.n, inputs=[
+            self.x, self.v, self.w, self.f, self.t, self.inv_mass, self.inv_inertia, self.active,
+            wp.vec3d(*cfg.gravity), kick_dt, cfg.dt, cfg.kill_z, self.x_ref, 0.5 * self.skin,
+            self.retired_step, self.step_ctr, self.rebuild_flag, self.err], device=self.device)
+        wp.launch(K.advance_step, 1, inputs=[self.step_ctr], device=self.device)
+
+    def _one_step(self) -> None:
+        if self.config.rebuild_every_step:
+            self.wp.launch(self.K.set_flag, 1, inputs=[self.rebuild_flag], device=self.device)
+        self.wp.capture_if(self.rebuild_flag, on_true=self._rebuild)
+        self._forces()
+        self._integrate(self.config.dt)
+
+    # ------------------------------------------------------------------ public
+    _capturing = False
+
+    @property
+    def rebuilds(self) -> int:
+        """Neighbour-list rebuilds so far."""
+        return int(self.rebuild_ctr.numpy()[0])
+
+    @property
+    def step_count(self) -> int:
+        return int(self.step_ctr.numpy()[0])
+
+    @property
+    def time(self) -> float:
+        return self.step_count * self.config.dt
+
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` steps; raises SimulationError on overflow, NaN or runaway overlap."""
+        if n_steps <= 0:
+            return
+        done = 0
+        if not self.started:
+            self._rebuild()
+            self._forces()
+            self._integrate(0.5 * self.config.dt)
+            self.started = True
+            done = 1
+        if self.config.use_graph and n_steps - done >= self.config.graph_chunk:
+            done += self._run_graph(n_steps - done)
+        while done < n_steps:
+            self._one_step()
+            done += 1
+        self.stats.steps += n_steps
+        self.check()
+
+    def _run_graph(self, n_steps: int) -> int:
+        wp = self.wp
+        chunk = self.config.graph_chunk
+        if self._graph is None:
+            self._capturing = True
+            try:
+                with wp.ScopedCapture(device=self.device, force_module_load=False) as cap:
+                    for _ in range(chunk):
+                        self._one_step()
+            finally:
+                self._capturing = False
+            self._graph = cap.graph
+        k = n_steps // chunk
+        for _ in range(k):
+            wp.capture_launch(self._graph)
+        return k * chunk
+
+    def check(self) -> None:
+        code = int(self.err.numpy()[0])
+        if code:
+            raise SimulationError(f"DEM stopped at step {self.step_count} (t = {self.time:.6g} s): {_ERRORS[code]}")
+
+    # ------------------------------------------------------------------ read-outs (host)
+    def positions(self) -> np.ndarray:
+        return self.x.numpy()
+
+    def velocities(self) -> np.ndarray:
+        return self.v.numpy()
+
+    def angular_velocities(self) -> np.ndarray:
+        return self.w.numpy()
+
+    def active_mask(self) -> np.ndarray:
+        return self.active.numpy().astype(bool)
+
+    def kinetic_energy(self) -> tuple[float, float]:
+        """(translational, rotational) kinetic energy of active particles [J], from v(t - dt/2)."""
+        a = self.active_mask()
+        v, w = self.velocities()[a], self.angular_velocities()[a]
+        et = 0.5 * float(np.sum(self.mass_host[a] * np.einsum("ij,ij->i", v, v)))
+        er = 0.5 * float(np.sum(self.inertia_host[a] * np.einsum("ij,ij->i", w, w)))
+        return et, er
+
+    def wall_contacts(self) -> dict:
+        """Active particle–wall contacts of the last force evaluation: particle, wall,
+        contact point, normal and friction force on the wall."""
+        mw = self.config.max_wall_contacts
+        cnt = self.wc_count.numpy()
+        slot = np.arange(mw)[None, :] < cnt[:, None]
+        fn = self.wf_n.numpy().reshape(self.n, mw, 3)
+        ft = self.wf_t.numpy().reshape(self.n, mw, 3)
+        live = slot & (np.einsum("ijk,ijk->ij", fn, fn) > 0) & self.active_mask()[:, None]
+        pi, si = np.nonzero(live)
+        return {"particle": pi, "wall": self.wc.numpy().reshape(self.n, mw)[pi, si],
+                "point": self.cpoint.numpy().reshape(self.n, mw, 3)[pi, si],
+                "normal_force": fn[pi, si], "friction_force": ft[pi, si]}
+
+    def wall_force_sums(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per wall: (normal force sum, friction force sum), vectors [N], force ON the wall."""
+        c = self.wall_contacts()
+        nw = self.n_walls
+        sn, st = np.zeros((nw, 3)), np.zeros((nw, 3))
+        np.add.at(sn, c["wall"], c["normal_force"])
+        np.add.at(st, c["wall"], c["friction_force"])
+        return sn, st
+
+    def particle_contacts(self) -> dict:
+        """Touching particle pairs (i < j) with their normal force magnitude [N]."""
+        mn = self.config.max_neighbors
+        cnt = self.nbr_count.numpy()
+        nb = self.nbr.numpy().reshape(self.n, mn)
+        fn = self.pp_fn.numpy().reshape(self.n, mn)
+        slot = np.arange(mn)[None, :] < cnt[:, None]
+        i, s = np.nonzero(slot & (fn > 0))
+        j = nb[i, s]
+        keep = i < j
+        return {"i": i[keep], "j": j[keep], "normal_force": fn[i, s][keep]}
+
+    def wall_active(self) -> np.ndarray:
+        s = self.step_count
+        return (self.wall_on_steps <= s) & (s < self.wall_off_steps)
+
+    # ------------------------------------------------------------------ checkpoints
+    _STATE = ("x", "v", "w", "f", "t", "active", "retired_step", "x_ref", "step_ctr", "rebuild_ctr", "rebuild_flag", "err",
+              "nbr", "nbr_count", "hist", "pp_fn", "wc", "wc_count", "whist", "cpoint", "cdist", "wf_n", "wf_t")
+
+    def state(self) -> dict:
+        """Everything needed to continue bit-identically (host copies)."""
+        out = {k: getattr(self, k).numpy().copy() for k in self._STATE}
+        out["started"] = np.array(self.started)
+        return out
+
+    def load_state(self, state: dict) -> None:
+        for k in self._STATE:
+            arr = getattr(self, k)
+            src = np.asarray(state[k])
+            if src.shape[0] != arr.shape[0]:
+                raise InputError(f"checkpoint: array {k} has {src.shape[0]} entries, the simulation {arr.shape[0]}")
+            arr.assign(self.wp.array(src, dtype=arr.dtype, device=self.device))
+        self.started = bool(state["started"])
