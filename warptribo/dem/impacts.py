@@ -98,7 +98,7 @@ def run_impacts(cases: ImpactSet, radius: float, density: float, law: ContactLaw
         out["ob_spin"] = spin[idx, 2]
         out["ob_spin_sliding_theory"] = law.mu_pw * jn * radius / inertia   # omega = mu J_n R / I
         # contact-point tangential velocity after the impact (y-velocity + spin contribution)
-        out["ob_vt_contact_after"] = vel[idx, 1] + spin[idx, 2] * radius
+        out["ob_vt_contact_after"] = vel[idx, 1] - spin[idx, 2] * radius   # v + w x (-R e_x)
         out["ob_rebound_angle_deg"] = np.degrees(np.arctan2(vel[idx, 1], vel[idx, 0]))
     return out
 

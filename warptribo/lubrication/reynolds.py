@@ -273,7 +273,7 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
     rows, cols, vals = [], [], []
     b = np.zeros(n)
     # pressure part: q_f - q_{f-1} in w -> A_P (in P units: w = w_cav + w_ref P)
-    diag = -(cond[idx] + cond[idx - 1]) * -1.0  # d(q_i - q_{i-1})/dw_i = cond_i + cond_{i-1}
+    diag = cond[idx] + cond[idx - 1]   # d(q_i - q_{i-1})/dw_i
     rows.append(np.arange(n)); cols.append(np.arange(n)); vals.append(diag)
     # w_{i+1} in q_i: -cond_i ; w_{i-1} in -q_{i-1}: -cond_{i-1}
     rows.append(np.arange(n - 1)); cols.append(np.arange(1, n)); vals.append(-cond[idx[:-1]])
@@ -356,7 +356,6 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
     p = pressure_from_reduced(w, alpha, p_amb)
     p[0], p[-1] = pL, pR
     theta = np.concatenate([[thL], np.clip(th, 0.0, 1.0), [thR]])
-    full = P > 1e-9 * 0 + 0.0
     cav_int = (1.0 - th) > 1e-8
     cavitated = np.concatenate([[thL < 1.0], cav_int & ~(P > 1e-8), [thR < 1.0]])
     th_up = theta[:-1] if not up_right else theta[1:]
@@ -372,7 +371,7 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
     sol = ReynoldsSolution(x=x, h=h, p=p, theta=theta, cavitated=cavitated, q_faces=q_faces, U=U,
                            p_amb=p_amb, p_cav=p_cav, iterations=it, residual=res, method=method,
                            friction_per_width=friction, shear_faces=tau,
-                           info={"w_ref": w_ref, "n_cavitated": int(cavitated.sum()), "full_start": bool(full.any())})
+                           info={"w_ref": w_ref, "n_cavitated": int(cavitated.sum())})
 
     if sensitivities:
         dG0, dT = surfaces.coefficient_derivatives(hf)

@@ -434,16 +434,19 @@ def anisotropy(spec) -> Anisotropy:
 # ---------------------------------------------------------------- one call for files / CLI
 
 def analyse(surface: Surface, n_bins: int = 30, f_range=None, window: str | None = None,
-            detrend: str = "plane"):
+            detrend: str | None = None, weighted: bool = False):
     """PSD curve and Hurst fit of a profile or height map, the way ``warptribo psd``
     does it: 2-D maps get the areal PSD and its ring average; profiles the
-    line-scan PSD. ``window`` defaults to ``"none"`` for periodic surfaces and
-    ``"hann"`` otherwise. Returns ``(RadialSpectrum, HurstFit)``."""
+    line-scan PSD. ``window``/``detrend`` default to ``"none"``/``"mean"`` for
+    periodic surfaces (a tilt removal would break the periodicity) and to
+    ``"hann"``/``"plane"`` otherwise. Returns ``(RadialSpectrum, HurstFit)``."""
     if window is None:
         window = "none" if surface.periodic else "hann"
+    if detrend is None:
+        detrend = "mean" if surface.periodic else "plane"
     if surface.is_profile:
         spec = psd_1d(surface, window=window, detrend=detrend)
     else:
         spec = psd_2d(surface, window=window, detrend=detrend)
     curve = radial_average(spec, n_bins=n_bins)
-    return curve, curve.fit(f_range)
+    return curve, curve.fit(f_range, weighted=weighted)

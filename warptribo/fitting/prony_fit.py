@@ -1,0 +1,213 @@
+"""Prony-series identification from storage/loss data (a master curve or one isotherm).
+
+Linear in the moduli: with relaxation times fixed on a log-spaced grid the model
+``E'(w) = E_inf + sum E_i K'(w tau_i)``, ``E''(w) = sum E_i K''(w tau_i)`` is linear in
+``x = (E_inf, E_1..E_N) >= 0`` and is solved by non-negative least squares (NNLS,
+Lawson-Hanson, ``scipy.optimize.nnls``) on weighted rows:
+
+* ``target="storage"``: rows ``(E'_model - E'_data) / E'_data``  (the classic fit to E' alone);
+* ``target="loss"``: rows ``(E''_model - E''_data) / E''_data`` for the arm moduli; E_inf (which
+  E'' cannot see) is then the non-negative least-squares level of E';
+* ``target="tandelta"``: rows ``(E''_model - tan_d_data E'_model) / (tan_d_data E'_data)`` (the
+  linearised relative tan(delta) error) plus storage rows with weight ``storage_weight``
+  (default 0.1) that fix the modulus level;
+* ``target="joint"`` (default): storage rows and loss rows together (E' and E'' relative).
+
+``residual="relative"`` divides by the data (as above); ``residual="log"`` approximates
+``log(model/data)`` by iteratively re-weighting with the current model values (5 passes).
+Columns are normalised before NNLS. ``optimize_tau=True`` then moves the relaxation times
+(variable projection: ``scipy.optimize.least_squares`` over log10 tau with the moduli
+re-solved by NNLS at every step). ``reduce_tol`` drops terms greedily - always the one whose
+removal hurts least - while the worst relative error of the fitted quantities stays below
+``reduce_tol`` (NNLS zeros are dropped first, at no cost).
+
+Default relaxation times span ``1/(2 pi f_max)`` to ``1/(2 pi f_min)`` widened by
+``margin_decades`` (1) on each side.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize
+
+from ..errors import InputError
+from ..materials.prony import PronyModel, loss_kernel, storage_kernel
+from ..materials.shift import NoShift, ShiftFunction
+from .metrics import fit_metrics
+
+TARGETS = ("storage", "loss", "tandelta", "joint")
+RESIDUALS = ("relative", "log", "absolute")
+
+
+@dataclass(frozen=True, eq=False)
+class PronyFit:
+    """Result of :func:`fit_prony`: the model, the metrics and how it was obtained."""
+
+    model: PronyModel
+    metrics: dict
+    target: str
+    residual: str
+    n_terms_requested: int
+    time_s: float
+    info: dict = field(default_factory=dict)
+
+
+def check_fit_data(frequency_Hz, storage, loss):
+    f = np.asarray(frequency_Hz, dtype=float).reshape(-1)
+    s = np.asarray(storage, dtype=float).reshape(-1)
+    l = np.asarray(loss, dtype=float).reshape(-1)
+    if not (f.size == s.size == l.size):
+        raise InputError(f"frequency_Hz: {f.size} frequencies but {s.size} storage and {l.size} loss values")
+    if f.size < 3:
+        raise InputError("frequency_Hz: need at least 3 data points")
+    for name, a in (("frequency_Hz", f), ("storage_Pa", s), ("loss_Pa", l)):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            raise InputError(f"{name}: value {int(np.argmax(bad))} is NaN or infinite")
+        nonpos = a <= 0
+        if nonpos.any():
+            k = int(np.argmax(nonpos))
+            raise InputError(f"{name}: value {k} is {a[k]:g}; must be > 0")
+    return f, s, l
+
+
+def log_spaced_taus(f_min_Hz: float, f_max_Hz: float, n_terms: int, margin_decades: float = 1.0):
+    lo = np.log10(1.0 / (2 * np.pi * f_max_Hz)) - margin_decades
+    hi = np.log10(1.0 / (2 * np.pi * f_min_Hz)) + margin_decades
+    if n_terms == 1:
+        return np.array([10.0 ** (0.5 * (lo + hi))])
+    return np.logspace(lo, hi, n_terms)
+
+
+class _Problem:
+    """Weighted linear least-squares rows for one target; solves NNLS for given taus."""
+
+    def __init__(self, w, s, l, target, residual, storage_weight):
+        self.w, self.s, self.l = w, s, l
+        self.target, self.residual, self.sw = target, residual, storage_weight
+        self.td = l / s
+
+    def rows(self, tau, ws, wl):
+        """Design matrix (unknowns E_inf, E_i) and right-hand side with row weights ws, wl."""
+        Ks, Kl = storage_kernel(self.w, tau), loss_kernel(self.w, tau)
+        one = np.ones((self.w.size, 1))
+        As = np.hstack([one, Ks]) * ws[:, None]
+        bs = self.s * ws
+        Al = np.hstack([np.zeros((self.w.size, 1)), Kl]) * wl[:, None]
+        bl = self.l * wl
+        t = self.target
+        if t == "storage":
+            return As, bs
+        if t == "loss":
+            return Al, bl
+        if t == "joint":
+            return np.vstack([As, Al]), np.concatenate([bs, bl])
+        # tandelta: (E'' - td E') / (td E'_ref)
+        wt = 1.0 / (self.td * (1.0 / ws))        # 1 / (td * E'_ref)
+        At = (np.hstack([np.zeros((self.w.size, 1)), Kl]) - self.td[:, None] * np.hstack([one, Ks])) * wt[:, None]
+        return np.vstack([At, self.sw * As]), np.concatenate([np.zeros(self.w.size), self.sw * bs])
+
+    def solve(self, tau, passes=None):
+        if self.residual == "absolute":   # plain least squares in Pa, scaled by one constant
+            ws = np.full(self.s.size, 1.0 / np.max(self.s)); wl = ws.copy()
+        else:
+            ws, wl = 1.0 / self.s, 1.0 / self.l
+        x = r = None
+        n_pass = (5 if self.residual == "log" else 1) if passes is None else passes
+        for it in range(n_pass):
+            A, b = self.rows(tau, ws, wl)
+            norms = np.linalg.norm(A, axis=0)
+            norms[norms == 0] = 1.0
+            y, _ = optimize.nnls(A / norms, b, maxiter=50 * A.shape[1])
+            x = y / norms
+            if self.target == "loss":
+                x = self._level_from_storage(x, tau)
+            r = A @ x - b
+            if self.residual == "log" and it < n_pass - 1:
+                m = PronyModel(x[0], x[1:], tau)
+                ms, ml = m.moduli(self.w)
+                ws = 1.0 / np.maximum(ms, 1e-300)
+                wl = 1.0 / np.maximum(ml, 1e-300)
+        return x, r
+
+    def _level_from_storage(self, x, tau):
+        Ks = storage_kernel(self.w, tau)
+        rest = Ks @ x[1:]
+        ws = 1.0 / self.s
+        E_inf = float(np.dot(ws * ws, self.s - rest) / np.dot(ws, ws))
+        x = x.copy(); x[0] = max(E_inf, 0.0)
+        return x
+
+
+def fit_prony(frequency_Hz, storage, loss, n_terms: int = 40, target: str = "joint",
+              residual: str = "relative", tau=None, margin_decades: float = 1.0,
+              optimize_tau: bool = False, reduce_tol: float | None = None, storage_weight: float = 0.1,
+              T_ref: float = 298.15, shift: ShiftFunction | None = None) -> PronyFit:
+    """Fit a Prony series to E'(f), E''(f) data (f in Hz, moduli in Pa). See the module doc."""
+    t0 = time.perf_counter()
+    if target not in TARGETS:
+        raise InputError(f"target: {target!r} is not allowed; allowed: {', '.join(TARGETS)}")
+    if residual not in RESIDUALS:
+        raise InputError(f"residual: {residual!r} is not allowed; allowed: {', '.join(RESIDUALS)}")
+    if isinstance(n_terms, bool) or not isinstance(n_terms, (int, np.integer)) or not (1 <= n_terms <= 2000):
+        raise InputError(f"terms: {n_terms!r} is out of range; allowed: integer 1 .. 2000")
+    if not (storage_weight > 0):
+        raise InputError(f"storage_weight: {storage_weight!r} must be > 0")
+    f, s, l = check_fit_data(frequency_Hz, storage, loss)
+    w = 2 * np.pi * f
+    if tau is None:
+        tau = log_spaced_taus(f.min(), f.max(), int(n_terms), margin_decades)
+    tau = np.sort(np.asarray(tau, dtype=float))
+    prob = _Problem(w, s, l, target, residual, storage_weight)
+    x, r = prob.solve(tau)
+    info = {"cost_nnls": float(r @ r)}
+    if optimize_tau:
+        lo = np.log10(tau.min()) - margin_decades
+        hi = np.log10(tau.max()) + margin_decades
+
+        def resid(lt):
+            return prob.solve(10.0 ** lt)[1]
+
+        res = optimize.least_squares(resid, np.log10(tau), bounds=(lo, hi), x_scale=0.5,
+                                     diff_step=1e-3, max_nfev=30 * tau.size, xtol=1e-6)
+        if 2 * res.cost < info["cost_nnls"]:
+            tau = np.sort(10.0 ** res.x)
+            x, r = prob.solve(tau)
+        info["cost_optimized"] = float(r @ r)
+    if reduce_tol is not None:
+        tau, x = _reduce(prob, tau, x, float(reduce_tol))
+        info["terms_after_reduction"] = int(tau.size)
+    keep = x[1:] > 0 if reduce_tol is not None else np.ones(tau.size, bool)
+    model = PronyModel(float(x[0]), x[1:][keep], tau[keep], T_ref, shift or NoShift())
+    metrics = fit_metrics(model, f, s, l)
+    return PronyFit(model, metrics, target, residual, int(n_terms), time.perf_counter() - t0, info)
+
+
+def _worst_error(prob, tau, x):
+    m = PronyModel(x[0], x[1:], tau)
+    ms, ml = m.moduli(prob.w)
+    es = np.max(np.abs(ms / prob.s - 1)); el = np.max(np.abs(ml / prob.l - 1))
+    et = np.max(np.abs((ml / ms) / prob.td - 1))
+    return {"storage": es, "loss": el, "tandelta": et, "joint": max(es, el)}[prob.target]
+
+
+def _reduce(prob, tau, x, tol):
+    nz = x[1:] > 0
+    tau, x = tau[nz], np.concatenate([x[:1], x[1:][nz]])
+    while tau.size > 1:
+        best = None
+        for k in range(tau.size):
+            t2 = np.delete(tau, k)
+            x2, r2 = prob.solve(t2)
+            c = float(r2 @ r2)
+            if best is None or c < best[0]:
+                best = (c, t2, x2)
+        if _worst_error(prob, best[1], best[2]) > tol:
+            break
+        tau, x = best[1], best[2]
+        nz = x[1:] > 0
+        tau, x = tau[nz], np.concatenate([x[:1], x[1:][nz]])
+    return tau, x
