@@ -199,18 +199,17 @@ def contact_force(n: wp.vec3d, overlap: wp.float64, v_rel: wp.vec3d, xi_old: wp.
         fn = zero
     vt = v_rel - n * vn
     # keep the spring in the current tangent plane, with its length unchanged
-    len_old = wp.length(xi_old)
     xi = xi_old - n * wp.dot(n, xi_old)
-    len_new = wp.length(xi)
-    if len_new > zero:
-        xi = xi * (len_old / len_new)
+    len2_new = wp.length_sq(xi)
+    if len2_new > zero:
+        xi = xi * wp.sqrt(wp.length_sq(xi_old) / len2_new)
     xi = xi + vt * dt
     ft = -(xi * kt) - vt * gamma_t
-    ft_len = wp.length(ft)
+    ft2 = wp.length_sq(ft)
     cap = mu * fn
-    if ft_len > cap:
-        if ft_len > zero:
-            ft = ft * (cap / ft_len)
+    if ft2 > cap * cap:
+        # sliding: F_t on the Coulomb cone, spring length held at the matching value
+        ft = ft * (cap / wp.sqrt(ft2))
         xi = -(ft + vt * gamma_t) / kt
     return fn, ft, xi
 
@@ -237,13 +236,15 @@ def particle_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w:
         for s in range(count[i]):
             j = nbr[base + s]
             d = x[j] - xi_
-            dist = wp.length(d)
             rj = radius[j]
-            overlap = ri + rj - dist
+            rsum = ri + rj
+            d2 = wp.length_sq(d)
             fn_out[base + s] = zero
-            if active[j] == 0 or overlap <= zero:
+            if active[j] == 0 or d2 >= rsum * rsum:
                 hist[base + s] = wp.vec3d(zero, zero, zero)  # contact ends: spring dropped
                 continue
+            dist = wp.sqrt(d2)
+            overlap = rsum - dist
             if overlap > max_overlap_ratio * wp.min(ri, rj):
                 wp.atomic_max(err, 0, ERR_OVERLAP)
             n = d / dist

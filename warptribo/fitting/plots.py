@@ -22,7 +22,7 @@ def plot_fit(path, frequency_Hz, storage, loss, models: dict, title: str = "", t
         axs[0].loglog(f, s, ".", color="0.6", ms=3, label="data E'")
         axs[0].loglog(f, l, "x", color="0.6", ms=3, label="data E''")
         axs[1].semilogx(f, l / s, ".", color="0.6", ms=3, label="data")
-        ref_td = truth.tan_delta(wg) if truth is not None else np.interp(np.log10(fg), np.log10(f), l / s)
+        ref_td = truth.tan_delta(wg) if truth is not None else None
         if truth is not None:
             ts, tl = truth.moduli(wg)
             axs[0].loglog(fg, ts, "k-", lw=0.8, label="truth")
@@ -33,7 +33,11 @@ def plot_fit(path, frequency_Hz, storage, loss, models: dict, title: str = "", t
             line, = axs[0].loglog(fg, ms, "-", lw=1.2, label=f"{label} E'")
             axs[0].loglog(fg, ml, "--", lw=1.2, color=line.get_color())
             axs[1].semilogx(fg, ml / ms, "-", lw=1.2, color=line.get_color(), label=label)
-            axs[2].semilogx(fg, 100 * (ml / ms / ref_td - 1), "-", lw=1.0, color=line.get_color(), label=label)
+            if truth is not None:
+                axs[2].semilogx(fg, 100 * (ml / ms / ref_td - 1), "-", lw=1.0, color=line.get_color(), label=label)
+            else:
+                ds, dl = m.moduli(2 * np.pi * f)
+                axs[2].semilogx(f, 100 * ((dl / ds) / (l / s) - 1), ".", ms=3, color=line.get_color(), label=label)
         axs[0].set_xlabel("frequency [Hz]"); axs[0].set_ylabel("E' (solid), E'' (dashed) [Pa]")
         axs[1].set_xlabel("frequency [Hz]"); axs[1].set_ylabel("tan delta")
         axs[2].set_xlabel("frequency [Hz]")

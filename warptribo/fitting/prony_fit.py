@@ -22,7 +22,8 @@ removal hurts least - while the worst relative error of the fitted quantities st
 ``reduce_tol`` (NNLS zeros are dropped first, at no cost).
 
 Default relaxation times span ``1/(2 pi f_max)`` to ``1/(2 pi f_min)`` widened by
-``margin_decades`` (1) on each side.
+``margin_decades`` (1) on each side. Terms that NNLS sets to zero (or below 1e-12 E0) are left
+out of the returned model (it is unchanged by that), so ``model.n_terms`` can be below ``n_terms``.
 """
 
 from __future__ import annotations
@@ -163,7 +164,7 @@ def fit_prony(frequency_Hz, storage, loss, n_terms: int = 40, target: str = "joi
     tau = np.sort(np.asarray(tau, dtype=float))
     prob = _Problem(w, s, l, target, residual, storage_weight)
     x, r = prob.solve(tau)
-    info = {"cost_nnls": float(r @ r)}
+    info = {"cost_nnls": float(r @ r), "tau_min_s": float(tau.min()), "tau_max_s": float(tau.max())}
     if optimize_tau:
         lo = np.log10(tau.min()) - margin_decades
         hi = np.log10(tau.max()) + margin_decades
@@ -180,7 +181,9 @@ def fit_prony(frequency_Hz, storage, loss, n_terms: int = 40, target: str = "joi
     if reduce_tol is not None:
         tau, x = _reduce(prob, tau, x, float(reduce_tol))
         info["terms_after_reduction"] = int(tau.size)
-    keep = x[1:] > 0 if reduce_tol is not None else np.ones(tau.size, bool)
+    # NNLS zeros (and round-off residues below 1e-12 E0) carry nothing: dropping them leaves
+    # the model unchanged to 1e-12
+    keep = x[1:] > 1e-12 * (x[0] + x[1:].sum())
     model = PronyModel(float(x[0]), x[1:][keep], tau[keep], T_ref, shift or NoShift())
     metrics = fit_metrics(model, f, s, l)
     return PronyFit(model, metrics, target, residual, int(n_terms), time.perf_counter() - t0, info)

@@ -30,6 +30,7 @@ Three sources:
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -101,7 +102,14 @@ def _layer_rest(kt, nu):
     return (-a * np.exp(-k2) - 2 * kt - 2 * kt * kt - c) / den + np.exp(-k2)
 
 
-def bonded_layer_primitive(s, E, nu, t, n_quad: int = 3000):
+@lru_cache(maxsize=8)
+def _gauss(n):
+    from numpy.polynomial.legendre import leggauss
+
+    return leggauss(n)
+
+
+def bonded_layer_primitive(s, E, nu, t):
     """Phi(s) for the bonded layer: int_0^s of the line-load response (odd in s)."""
     s = np.asarray(s, dtype=float)
     K0 = 2 * (1 - nu ** 2) / (np.pi * E)
@@ -109,22 +117,19 @@ def bonded_layer_primitive(s, E, nu, t, n_quad: int = 3000):
     abs_s = np.abs(s)
     with np.errstate(divide="ignore", invalid="ignore"):
         closed = np.where(abs_s > 0, a * np.arctan(s / a) + 0.5 * s * np.log1p((a / np.where(abs_s > 0, s, 1.0)) ** 2), 0.0)
-    # rest: int_0^inf r(kt) sin(ks)/k^2 dk, r decays like exp(-2kt); in u = kt up to u = 40
-    from numpy.polynomial.legendre import leggauss
-
-    xg, wg = leggauss(n_quad)
+    # rest: int_0^inf r(kt) sin(ks)/k^2 dk, r decays like exp(-2kt); in u = kt up to u = 40,
+    # in panels that hold at most one oscillation of sin(u s/t) each, 64 Gauss points per panel
     u_max = 40.0
-    # split [0, u_max] into panels so each holds at most a few oscillations of sin(u s/t)
-    n_pan = int(np.clip(np.ceil(u_max * np.max(abs_s, initial=0.0) / t / (2 * np.pi) / 4), 1, 400))
+    s_max = float(np.max(abs_s, initial=0.0))
+    n_pan = int(np.clip(np.ceil(u_max * s_max / t / (2 * np.pi)), 16, 20000))
     edges = np.linspace(0.0, u_max, n_pan + 1)
-    m = max(32, n_quad // n_pan)
-    xg, wg = leggauss(m)
+    xg, wg = _gauss(64)
+    u = (0.5 * (xg[None, :] + 1) * np.diff(edges)[:, None] + edges[:-1, None]).ravel()
+    w = (0.5 * np.diff(edges)[:, None] * wg[None, :]).ravel()
+    r = _layer_rest(u, nu) / (u * u) * w          # k = u/t: dk/k^2 = t du/u^2
     rest = np.zeros_like(s)
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        u = 0.5 * (xg + 1) * (hi - lo) + lo
-        w = 0.5 * (hi - lo) * wg
-        r = _layer_rest(u, nu) / (u * u) * w          # r(u)/u^2 du, times t (k = u/t: dk/k^2 = t du/u^2)
-        rest += t * (np.sin(np.multiply.outer(s, u) / t) @ r)
+    for k in range(0, s.size, 512):
+        rest[k:k + 512] = t * (np.sin(np.multiply.outer(s[k:k + 512], u) / t) @ r)
     return K0 * (closed + rest)
 
 
@@ -135,15 +140,20 @@ def bonded_layer_matrix(x, E: float, nu: float, thickness: float):
     if not (np.isfinite(thickness) and thickness > 0):
         raise InputError(f"thickness: {thickness!r} m is out of range; allowed: > 0")
     a, c = strip_bounds(x)
-    # the primitive depends only on the distance: evaluate once on the distinct values
+    # the primitive depends only on the distance: evaluate it once per distinct value
     d1 = x[:, None] - a[None, :]
     d2 = x[:, None] - c[None, :]
-    vals, inv = np.unique(np.round(np.concatenate([d1.ravel(), d2.ravel()]), 15), return_inverse=True)
-    prim = np.zeros_like(vals)
-    chunk = 2000
-    for k in range(0, vals.size, chunk):
-        prim[k:k + chunk] = bonded_layer_primitive(vals[k:k + chunk], E, nu, thickness)
-    P = prim[inv]
+    dxs = np.diff(x)
+    if np.allclose(dxs, dxs[0], rtol=1e-9, atol=0):        # uniform grid: distances are multiples of dx/2
+        half = 0.5 * dxs[0]
+        m = 2 * (x.size - 1) + 1
+        grid = half * np.arange(-m, m + 1)
+        prim = bonded_layer_primitive(grid, E, nu, thickness)
+        P1 = prim[np.rint(d1 / half).astype(int) + m]
+        P2 = prim[np.rint(d2 / half).astype(int) + m]
+        return P1 - P2
+    vals, inv = np.unique(np.concatenate([d1.ravel(), d2.ravel()]), return_inverse=True)
+    P = bonded_layer_primitive(vals, E, nu, thickness)[inv]
     n = d1.size
     return (P[:n] - P[n:]).reshape(d1.shape)
 

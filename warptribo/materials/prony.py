@@ -53,11 +53,13 @@ def _kernels(w, tau):
     tau = np.asarray(tau, dtype=float)
     x = np.multiply.outer(w, tau)
     big = x > 1.0
-    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore", under="ignore"):
         inv = np.where(big, 1.0 / np.where(big, x, 1.0), 0.0)       # 1/x where x > 1
         small = np.where(big, 0.0, x)                                # x where x <= 1
         ks = np.where(big, 1.0 / (1.0 + inv * inv), small * small / (1.0 + small * small))
         kl = np.where(big, inv / (1.0 + inv * inv), small / (1.0 + small * small))
+    ks[ks < 1e-280] = 0.0   # flush what is far below any modulus resolution (no denormal underflow)
+    kl[kl < 1e-280] = 0.0
     return ks, kl
 
 
@@ -183,8 +185,9 @@ class PronyModel:
     def relaxation(self, t):
         """Relaxation modulus E(t) = E_inf + sum E_i exp(-t/tau_i) [Pa], t >= 0 [s]."""
         t = np.asarray(t, dtype=float)
-        with np.errstate(over="ignore"):
-            ex = np.exp(-np.divide.outer(t, self.tau))
+        with np.errstate(over="ignore", under="ignore"):
+            arg = np.divide.outer(t, self.tau)
+            ex = np.where(arg > 640.0, 0.0, np.exp(-np.minimum(arg, 640.0)))
         return self.E_inf + ex @ self.E
 
     # -- temperature ------------------------------------------------------------------

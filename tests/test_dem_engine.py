@@ -1,0 +1,179 @@
+"""DEM engine: neighbour lists, determinism, guards, deep packings, the `impact` scene."""
+
+import json
+import math
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from warptribo.dem.contact_law import ContactLaw, hertz_collision_time, sphere_mass
+from warptribo.dem.impacts import ImpactSet, run_impacts
+from warptribo.dem.packing import cubic_lattice, hcp_lattice
+from warptribo.dem.reference import normal_impact
+from warptribo.dem.simulation import DemConfig, Particles, Simulation
+from warptribo.dem.walls import box
+from warptribo.errors import InputError, SimulationError
+
+R, RHO = 3e-3, 1319.0
+D = 2 * R
+M = sphere_mass(R, RHO)
+
+
+def _bed(seed=0, **cfg):
+    """A dense, polydisperse bed dropped into a box: many contacts, several rebuilds."""
+    x = hcp_lattice((0, 0, 0), (8 * D, 8 * D, 6 * D), D, gap=-2e-5 * D)   # touching, slightly pre-compressed
+    rng = np.random.default_rng(seed)
+    radius = R * rng.uniform(0.99998, 1.0, len(x))
+    v = rng.normal(0, 0.05, x.shape)
+    walls = box((0, 0, 0), (8 * D, 8 * D, 10 * D))
+    return Simulation(Particles(x=x, radius=radius, density=RHO, v=v), walls, ContactLaw(),
+                      DemConfig(dt=5e-7, skin=0.05 * R, **cfg), "cpu")
+
+
+@pytest.fixture(scope="module")
+def bed_runs():
+    out = {}
+    for name, cfg in [("skin", {}), ("every_step", {"rebuild_every_step": True}),
+                      ("no_graph", {"use_graph": False}), ("skin_again", {})]:
+        sim = _bed(**cfg)
+        sim.run(6000)
+        out[name] = (sim.positions(), sim.velocities(), sim.angular_velocities(), sim.rebuilds,
+                     len(sim.particle_contacts()["i"]))
+    return out
+
+
+def test_verlet_skin_gives_the_trajectory_of_rebuilding_every_step(bed_runs):
+    a, b = bed_runs["skin"], bed_runs["every_step"]
+    assert 1 < a[3] < 6000 and b[3] >= 6000           # the skin version rebuilt only now and then
+    assert a[4] > 150                                  # a dense bed with many contacts
+    for k in range(3):                                 # identical to round-off (here: bit for bit)
+        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-15)
+
+
+def test_same_inputs_give_bit_identical_outputs(bed_runs):
+    for other in ("skin_again", "no_graph"):
+        for k in range(3):
+            assert np.array_equal(bed_runs["skin"][k], bed_runs[other][k])
+
+
+def test_checkpoint_resume_is_bit_identical():
+    sim = _bed()
+    sim.run(3000)
+    state = sim.state()
+    sim.run(2000)
+    ref = sim.positions()
+    sim2 = _bed()
+    sim2.load_state(state)
+    sim2.run(2000)
+    assert np.array_equal(sim2.positions(), ref)
+
+
+def test_time_step_guard_errors_above_tn_over_10_and_warns_above_tn_over_50():
+    p = Particles(x=[[0, 0, 0]], radius=R, density=RHO)
+    t_n = hertz_collision_time(M / 2, 9e7, 1.0)
+    with pytest.raises(InputError, match=r"dt: .* t_n/10"):
+        Simulation(p, [], ContactLaw(), DemConfig(dt=0.11 * t_n, impact_speed_max=1.0), "cpu")
+    with pytest.warns(UserWarning, match="t_n/50"):
+        Simulation(p, [], ContactLaw(), DemConfig(dt=0.05 * t_n, impact_speed_max=1.0), "cpu")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Simulation(p, [], ContactLaw(), DemConfig(dt=0.01 * t_n, impact_speed_max=1.0), "cpu")
+
+
+def test_impacts_far_above_design_speed_near_the_step_limit():
+    """Five times the design speed (5 m/s) with dt = t_n/12 at that speed: e_n still within
+    2 % of the ODE, and at dt = t_n/30 within 0.5 %."""
+    v = 5.0
+    t_n = hertz_collision_time(M / 2, 9e7, v)
+    ref = normal_impact(v, M / 2, 9e7, 190.0)["e_n"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        coarse = run_impacts(ImpactSet([v], [], 1.0, ()), R, RHO, ContactLaw(), t_n / 12)["pp_e_n"][0]
+        fine = run_impacts(ImpactSet([v], [], 1.0, ()), R, RHO, ContactLaw(), t_n / 30)["pp_e_n"][0]
+    assert abs(coarse / ref - 1) < 0.02
+    assert abs(fine / ref - 1) < 0.005
+
+
+def test_runaway_overlap_stops_with_a_clear_message():
+    # declared design speed 0.1 m/s, actual impact at 30 m/s: the overlap runs away
+    p = Particles(x=[[0, 0, 0], [D + 1e-7, 0, 0]], radius=R, density=RHO, v=[[100, 0, 0], [-100, 0, 0]])
+    sim = Simulation(p, [], ContactLaw(), DemConfig(dt=5e-6, gravity=[0, 0, 0], impact_speed_max=0.1), "cpu")
+    with pytest.raises(SimulationError, match="runaway overlap"):
+        sim.run(200)
+
+
+def test_nan_state_stops_with_a_clear_message():
+    # two particles created at the same centre: the contact normal is 0/0
+    p = Particles(x=[[0, 0, 0], [0, 0, 0]], radius=R, density=RHO)
+    sim = Simulation(p, [], ContactLaw(), DemConfig(dt=5e-7, gravity=[0, 0, 0]), "cpu")
+    with pytest.raises(SimulationError, match="NaN"):
+        sim.run(3)
+
+
+def test_neighbour_overflow_is_reported_not_ignored():
+    sim = _bed(max_neighbors=3)
+    with pytest.raises(SimulationError, match="max_neighbors"):
+        sim.run(2)
+
+
+def test_retired_particles_stay_in_output_and_cost_nothing():
+    p = Particles(x=[[0, 0, 0.0], [0.1, 0, 0.0]], radius=R, density=RHO)
+    sim = Simulation(p, [], ContactLaw(), DemConfig(dt=5e-6, kill_z=-0.01, impact_speed_max=0.5), "cpu")
+    sim.run(20000)                                       # 0.1 s of free fall: 49 mm
+    assert not sim.active_mask().any()
+    z = sim.positions()[:, 2]
+    assert np.all(z < -0.01) and np.all(z > -0.0105)     # frozen just below the kill plane
+    assert np.all(sim.velocities() == 0)
+
+
+def test_deep_packing_settles_with_the_weight_on_bottom_and_walls():
+    """A 30-layer column in a narrow box comes to rest (softened contacts so that it settles
+    in 0.35 s): bottom normal force + wall friction = weight within 1 %."""
+    L = 4 * D
+    x = cubic_lattice((0, 0, 0), (L, L, 31 * D), D, spacing=1.02)
+    x[:, :2] += np.random.default_rng(0).uniform(-0.005, 0.005, (len(x), 2)) * D
+    law = ContactLaw(kn=9e6, gamma_n=60.0, kt=9.45e3)
+    sim = Simulation(Particles(x=x, radius=R, density=RHO), box((0, 0, 0), (L, L, 34 * D)), law,
+                     DemConfig(dt=1.5e-6, impact_speed_max=0.5), "cpu")
+    weight = sim.mass_host.sum() * 9.81
+    sim.run(int(0.3 / 1.5e-6))
+    sums = []
+    for _ in range(20):
+        sim.run(1000)
+        sn, st = sim.wall_force_sums()
+        sums.append((-sn[4, 2] - st[:4, 2].sum()) / weight)
+    assert len(x) >= 250
+    assert sum(sim.kinetic_energy()) < 1e-5 * weight * D       # at rest
+    assert np.mean(sums) == pytest.approx(1.0, abs=0.01)
+    c = sim.wall_contacts()
+    overlap = R - np.linalg.norm(c["point"] - sim.positions()[c["particle"]], axis=1)
+    assert overlap.max() < 0.05 * R
+
+
+def test_impact_scene_cli_writes_summary_and_plot(tmp_path):
+    out = tmp_path / "imp"
+    r = subprocess.run([sys.executable, "-m", "warptribo.cli", "run", "impact", "--preset", "ci",
+                        "--out", str(out), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("impact_speed_m_s", "e_n_particle_particle", "e_n_particle_wall", "contact_time_s",
+                "oblique_impulse_ratio", "scene", "preset", "device", "warptribo_version", "wall_time_s"):
+        assert key in s
+    assert len(s["e_n_particle_particle"]) == len(s["impact_speed_m_s"]) == 4
+    assert s["e_n_max_rel_error"] < 5e-3
+    assert (out / "restitution.png").stat().st_size > 10000
+    assert (out / "results.h5").exists()
+
+
+@pytest.mark.parametrize("args,field", [(["--set", "dt_s=1e-3"], "dt"), (["--set", "mu=-1"], "mu"),
+                                        (["--set", "n_speeds=x"], "n_speeds"), (["--device", "tpu"], "device"),
+                                        (["--set", "nonsense=1"], "nonsense")])
+def test_bad_input_exits_2_with_one_line_naming_the_field(tmp_path, args, field):
+    r = subprocess.run([sys.executable, "-m", "warptribo.cli", "run", "impact", "--preset", "ci",
+                        "--out", str(tmp_path / "x"), "--quiet", *args], capture_output=True, text=True)
+    assert r.returncode == 2
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("warptribo")]
+    assert len(lines) == 1 and field in lines[0]
