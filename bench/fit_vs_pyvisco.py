@@ -7,7 +7,7 @@ at 25 C, as (A) its exact master curve, 10 points per decade from 10^-3.5 to 10^
 reaches both the relaxed and the glassy plateau (pyvisco takes E_inf and E0 from the end
 points of the data, so C is its fair case). Every fit is scored against the truth on a grid of 20 points
 per decade over the data range (so errors between data points count): max relative error
-of E' and of tan delta, and rms relative error of tan delta. Time: wall time of the fit
+of E' and of tan delta, rms relative error of tan delta, and max absolute error of tan delta. Time: wall time of the fit
 call (best of 3 for calls under a second), on this machine's CPU.
 
 pyvisco (https://github.com/NREL/pyvisco) is optional: ``pip install pyvisco`` (it pulls
@@ -49,7 +49,9 @@ def timed(fn, repeat=3):
 def score(model, truth, f):
     fg = np.logspace(np.log10(f.min()), np.log10(f.max()), int(20 * np.log10(f.max() / f.min())) + 1)
     s, l = truth.moduli(2 * np.pi * fg)
-    return fit_metrics(model, fg, s, l)
+    m = fit_metrics(model, fg, s, l)
+    m["tandelta_max_abs_err"] = float(np.max(np.abs(model.tan_delta(2 * np.pi * fg) - l / s)))
+    return m
 
 
 def pyvisco_fit(f, s, l, nprony, opt):
@@ -97,8 +99,8 @@ def main():
     else:
         print(f"pyvisco {pv_version}")
     print()
-    print("| data | method | terms (nonzero) | time [s] | max err E' [%] | max err tan d [%] | rms err tan d [%] |")
-    print("|---|---|---|---|---|---|---|")
+    print("| data | method | terms (nonzero) | time [s] | max err E' [%] | max err tan d [%] | rms err tan d [%] | max abs err tan d |")
+    print("|---|---|---|---|---|---|---|---|")
     for dname, (f, s, l) in datasets.items():
         rows = [
             ("warptribo NNLS joint", lambda: fit_prony(f, s, l, 40, "joint").model, 40),
@@ -122,7 +124,7 @@ def main():
             print(f"| {dname} | {name} | {n} ({model.n_terms if hasattr(model, 'n_terms') else '?'}"
                   f"{'' if not hasattr(model, 'E') else ', ' + str(int((model.E > 1e-12 * model.E0).sum()))}) "
                   f"| {dt:.3f} | {100 * m['storage_max_rel_err']:.2f} | {100 * m['tandelta_max_rel_err']:.2f} "
-                  f"| {100 * m['tandelta_rms_rel_err']:.2f} |")
+                  f"| {100 * m['tandelta_rms_rel_err']:.2f} | {m['tandelta_max_abs_err']:.4f} |")
 
 
 if __name__ == "__main__":

@@ -62,7 +62,7 @@ def main(argv=None) -> int:
 
     try:
         import SurfaceTopography as ST
-        from SurfaceTopography import Topography, UniformLineScan  # noqa: F401
+        from SurfaceTopography import Topography
     except ImportError as exc:
         print(f"SKIPPED: SurfaceTopography is not installed ({exc}); `pip install SurfaceTopography` to run this benchmark")
         return 0

@@ -73,6 +73,20 @@ def test_storage_only_fit_loses_tan_delta_on_noisy_data(truth):
     assert jo["tandelta_max_rel_err"] < 0.08
 
 
+def test_storage_only_fit_underestimates_non_kk_excess_loss(truth):
+    # data with a rate-independent excess loss h = 0.02 (E'' + h E'), which no Prony series
+    # can match: a 40-term fit to E' alone reproduces E' (< 1 %) but its tan delta is ~10 %
+    # low across the range (thesis App. C); a fit to tan delta alone fixes tan delta (< 3 %).
+    from warptribo.materials import with_excess_loss
+    f, s, l = master_curve_data(truth, 10**-3.5, 1e12, 10, excess_loss_factor=0.02)
+    assert np.allclose(l, with_excess_loss(truth, 2 * np.pi * f, 0.02)[1], rtol=1e-14)
+    st = fit_prony(f, s, l, 40, "storage").metrics
+    assert st["storage_max_rel_err"] < 0.01
+    assert st["tandelta_bias"] < -0.07 and st["tandelta_under10_fraction"] > 0.4
+    td = fit_prony(f, s, l, 40, "tandelta").metrics
+    assert td["tandelta_max_rel_err"] < 0.03 and abs(td["tandelta_bias"]) < 0.01
+
+
 @pytest.mark.parametrize("target, residual", [("loss", "relative"), ("tandelta", "relative"),
                                               ("joint", "log"), ("joint", "absolute")])
 def test_other_targets_and_residuals(truth, mc_data, target, residual):
@@ -167,10 +181,10 @@ def test_cli_rejects_kelvin_temperatures_and_bad_options(tmp_path, truth, capsys
     iso = isotherms(truth, 0, 20, 5, 1, 100, 5)
     rows = [[f, s, l, T] for f, s, l, T in zip(iso.frequency_Hz, iso.storage, iso.loss, iso.temperature)]
     data = _csv(tmp_path / "k.csv", rows, "frequency_Hz,storage_Pa,loss_Pa,temperature_C")
-    assert cli_main(["fit", str(data)]) == 2
+    assert cli_main(["fit", str(data), "--out", str(tmp_path / "k.json")]) == 2
     assert "temperature_C:" in capsys.readouterr().err
     good = _csv(tmp_path / "g.csv", _good_rows(truth))
-    assert cli_main(["fit", str(good), "--terms", "0"]) == 2
+    assert cli_main(["fit", str(good), "--terms", "0", "--out", str(tmp_path / "g.json")]) == 2
     assert "--terms" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:
         cli_main(["fit", str(good), "--target", "modulus"])

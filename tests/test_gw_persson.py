@@ -181,6 +181,29 @@ def test_energy_balance_p_equals_minus_dU_du(ref_case):
         assert -(U2 - U1) / (u2 - u1) == pytest.approx(math.sqrt(p1 * p2), rel=1e-4)
 
 
+def test_contact_area_at_magnification(ref_case):
+    """P(q, p) = erf(w(q) p/E*): 1 at q0 (the surface looks flat), falling with
+    magnification, equal to A/A0 at q1 (rel 1e-9), and matching erf of the closed-form
+    w(q) at an intermediate q (rel 1e-6, log-interpolated on the grid)."""
+    p = 1e5
+    q = np.geomspace(Q0, Q1, 50)
+    P = ref_case.area_fraction(p, q)[0]
+    assert P[0] == 1.0 and np.all(np.diff(P) < 0)
+    assert P[-1] == pytest.approx(ref_case.area_fraction(p)[0], rel=1e-9)
+    qm = 1e7
+    I = HURST * H_RMS ** 2 * Q0 ** (2 * HURST) * (qm ** (2 - 2 * HURST) - Q0 ** (2 - 2 * HURST)) / (2 - 2 * HURST)
+    assert ref_case.area_fraction(p, qm)[0] == pytest.approx(special.erf(p / (E_STAR * math.sqrt(I))), rel=1e-6)
+    with pytest.raises(InputError, match=r"^q: "):
+        ref_case.area_fraction(p, 1.0)
+
+
+def test_pressure_at_inverts_separation(ref_case):
+    p = np.array([1e3, 1e5, 1e6])
+    np.testing.assert_allclose(ref_case.pressure_at(ref_case.separation(p)), p, rtol=1e-9)
+    with pytest.raises(InputError, match=r"^u: "):
+        ref_case.pressure_at([1.0])  # 1 m: beyond any separation reached for p >= 1e-12 E*
+
+
 def test_persson_bad_input_names_the_field():
     q = np.geomspace(1e4, 1e8, 10)
     C = self_affine_spectrum(q, H_RMS, HURST, 1e4, 1e8)

@@ -12,7 +12,7 @@ import pytest
 from scipy import integrate
 
 from warptribo.errors import InputError
-from warptribo.materials import (KELVIN, Arrhenius, NoShift, PronyModel, WLF, WLFArrhenius, C_to_K, epdm_like,
+from warptribo.materials import (Arrhenius, NoShift, PronyModel, WLF, WLFArrhenius, C_to_K, epdm_like,
                                  load_material, mooney_rivlin_from_E0, mooney_rivlin_uniaxial, plane_strain_modulus,
                                  save_material, shift_from_dict, standard_solid)
 from warptribo.materials.shift import R_GAS
@@ -52,6 +52,9 @@ def test_standard_solid_tan_delta_peak():
     assert abs(-r.fun / ((E0 - Einf) / (2 * math.sqrt(E0 * Einf))) - 1) < 1e-10
     # REFERENCE §2: the tan delta peak of this solid lies near 100 rad/s (80.1 rad/s exactly)
     assert 70 < 10**r.x < 90
+    # its loss modulus E'' = (E0 - E_inf) x / (1 + x^2) peaks at w tau = 1 with (E0 - E_inf)/2
+    r2 = minimize_scalar(lambda lw: -m.loss(10**lw), bounds=(1, 4), method="bounded", options={"xatol": 1e-10})
+    assert abs(10**r2.x * tau - 1) < 1e-5 and abs(-r2.fun / ((E0 - Einf) / 2) - 1) < 1e-12
     # and |E*| and plane strain
     w = np.logspace(-2, 6, 50)
     assert np.allclose(m.abs_modulus(w), np.hypot(m.storage(w), m.loss(w)), rtol=1e-14)

@@ -8,7 +8,7 @@ import pytest
 from scipy.special import gamma as Gamma
 
 from warptribo.errors import InputError
-from warptribo.surfaces import (SelfAffineSpec, Surface, angular_to_spatial, anisotropy, fit_hurst, psd_1d,
+from warptribo.surfaces import (SelfAffineSpec, Surface, analyse, angular_to_spatial, anisotropy, fit_hurst, psd_1d,
                                 psd_2d, radial_average, scene_table, self_affine_surface, sine_sum,
                                 spatial_to_angular, strongest_harmonics)
 
@@ -230,3 +230,18 @@ def test_bad_input_names_the_field():
         curve.fit((1e5, 1e4))
     with pytest.raises(InputError, match=r"^k: "):
         strongest_harmonics(np.ones(16), dx=1e-6, k=9)
+
+
+def test_analyse_matches_the_manual_pipeline():
+    """analyse(): periodic map -> no window, mean levelling, ring average, thesis fit; a
+    profile -> line-scan PSD with dim 1. Same numbers as calling the steps by hand (exact)."""
+    s = self_affine_surface(64, 1e-6, SelfAffineSpec(hurst=0.7, rms_height=1e-6), seed=0)
+    curve, fit = analyse(s, n_bins=20)
+    manual = radial_average(psd_2d(s, window="none", detrend="mean"), n_bins=20)
+    np.testing.assert_array_equal(curve.psd, manual.psd)
+    assert fit.hurst == manual.fit().hurst and fit.dim == 2
+    prof = Surface(s.heights[0], 1e-6)
+    c1, f1 = analyse(prof, n_bins=15)
+    m1 = radial_average(psd_1d(prof, window="hann", detrend="plane"), n_bins=15)
+    np.testing.assert_array_equal(c1.psd, m1.psd)
+    assert f1.dim == 1

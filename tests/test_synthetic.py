@@ -133,3 +133,16 @@ def test_cylinder_and_sphere_caps():
     assert ball[100, 100] == 0.0 and ball[0, 0] == pytest.approx(np.sqrt(1e-6 - 2 * (R / 10) ** 2) - 1e-3)
     with pytest.raises(InputError, match=r"^radius: the grid reaches"):
         cylinder(np.array([0.0, 2 * R]), R)
+
+
+def test_grid_helpers_flag_periodicity():
+    """sine_sum_profile / sine_product_surface are periodic exactly when every wavelength
+    divides the scan length; heights match the coordinate functions (abs 1e-20 m)."""
+    from warptribo.surfaces import sine_product_surface, sine_sum_profile
+
+    p = sine_sum_profile(400, 1e-6, [(1e-6, 200e-6), (0.1e-6, 20e-6)])
+    assert p.periodic and p.is_profile and p.size == pytest.approx((400e-6,))
+    np.testing.assert_allclose(p.heights, sine_sum(p.x, [(1e-6, 200e-6), (0.1e-6, 20e-6)]), atol=1e-20)
+    assert not sine_sum_profile(400, 1e-6, [(1e-6, 300e-6)]).periodic
+    egg = sine_product_surface(64, 32, 1e-6, 1e-6, 32e-6, 16e-6)
+    assert egg.periodic and egg.heights.shape == (32, 64)

@@ -1,2 +1,15 @@
 """Contact mechanics: statistical rough-contact theories (Greenwood–Williamson,
-Persson) and the viscoelastic sliding-contact solver (Warp)."""
+Persson) and the viscoelastic sliding-contact solver (Warp).
+
+Statistical theories (CPU, numpy/scipy):
+
+* :mod:`.greenwood_williamson` — exact F_n integrals, ``gw_pressure``,
+  ``gw_area_fraction``, ``gw_separation`` (dimensionless, from the summit mean
+  plane) and ``gw_mean_separation`` / ``gw_pressure_at`` with an explicit
+  reference plane (``"summit_mean"`` or ``"height_mean"`` + summit offset).
+* :mod:`.persson` — ``PerssonContact`` for a spectrum C(q) in the angular
+  convention (``q = 2 pi/lambda``, ``<h^2> = integral C d^2q``): separation u(p)
+  from the height mean plane, relative contact area P(q, p), stored elastic
+  energy, ``pressure_at(u)``; ``self_affine_spectrum`` (REFERENCE §3).
+* :mod:`.gw_vs_persson_scene` — the scene ``gw_vs_persson``.
+"""

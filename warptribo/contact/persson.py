@@ -116,6 +116,7 @@ class PerssonContact:
         else:  # pi integral q^3 C dq = pi integral q^4 C d ln q, d ln q = 2 v dv
             g = np.pi * self.qg ** 4 * self.Cg * 2 * self.v
             I = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(self.v))])
+        self.I = np.asarray(I, dtype=float)
         with np.errstate(divide="ignore"):
             self.w = np.where(I > 0, 1.0 / np.sqrt(np.where(I > 0, I, 1.0)), np.inf)
         self._jac = 2 * self.v * self.qg  # dq = 2 v q dv
@@ -162,7 +163,12 @@ class PerssonContact:
         if q is None:
             w = self.w[-1]
             return special.erf(w * p / self.E_star)
-        wq = np.interp(np.log(np.asarray(q, dtype=float)), np.log(self.qg), self.w)
+        q = np.asarray(q, dtype=float)
+        if np.any(~np.isfinite(q)) or np.any(q < self.q0 * (1 - 1e-12)) or np.any(q > self.q1 * (1 + 1e-12)):
+            raise InputError(f"q: wavenumbers must lie in [q0, q1] = [{self.q0:g}, {self.q1:g}] rad/m")
+        Iq = np.interp(np.log(q), np.log(self.qg), self.I)  # I = 1/w^2 is finite (0 at q0)
+        with np.errstate(divide="ignore"):
+            wq = np.where(Iq > 0, 1.0 / np.sqrt(np.where(Iq > 0, Iq, 1.0)), np.inf)
         return special.erf(np.multiply.outer(p, wq) / self.E_star)
 
     def _u_integrand(self, p):
@@ -220,7 +226,7 @@ class PerssonContact:
         out = np.empty_like(u)
         lo, hi = math.log(p_lo * self.E_star), math.log(p_hi * self.E_star)
         for k, uk in enumerate(u):
-            f = lambda lp: math.log(float(self.separation(math.exp(lp))[0])) - math.log(uk)  # noqa: E731
+            f = lambda lp: math.log(max(float(self.separation(math.exp(lp))[0]), 1e-300)) - math.log(uk)  # noqa: E731
             if f(lo) < 0 or f(hi) > 0:
                 raise InputError(f"u: {uk:g} m is outside the separations reached for p in "
                                  f"[{p_lo:g}, {p_hi:g}] E*")

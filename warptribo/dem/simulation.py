@@ -166,8 +166,7 @@ class Simulation:
 
         self._setup_walls()
         self._setup_grid(particles)
-        self._graph = None
-        self._graph_steps = 0
+        self._graphs: dict = {}
 
     # ------------------------------------------------------------------ set-up
     def _check_time_step(self, p: Particles) -> None:
@@ -327,30 +326,44 @@ class Simulation:
             self._integrate(0.5 * self.config.dt)
             self.started = True
             done = 1
-        if self.config.use_graph and n_steps - done >= self.config.graph_chunk:
-            done += self._run_graph(n_steps - done)
+        if self.config.use_graph:
+            done += self._run_graphs(n_steps - done)
         while done < n_steps:
             self._one_step()
             done += 1
         self.stats.steps += n_steps
         self.check()
 
-    def _run_graph(self, n_steps: int) -> int:
-        wp = self.wp
-        chunk = self.config.graph_chunk
-        if self._graph is None:
+    def _graph(self, length: int):
+        """A captured graph of ``length`` steps (cached per length; few distinct lengths occur)."""
+        g = self._graphs.get(length)
+        if g is None:
+            if len(self._graphs) >= 32:
+                return None
             self._capturing = True
             try:
-                with wp.ScopedCapture(device=self.device, force_module_load=False) as cap:
-                    for _ in range(chunk):
+                with self.wp.ScopedCapture(device=self.device, force_module_load=False) as cap:
+                    for _ in range(length):
                         self._one_step()
             finally:
                 self._capturing = False
-            self._graph = cap.graph
-        k = n_steps // chunk
-        for _ in range(k):
-            wp.capture_launch(self._graph)
-        return k * chunk
+            g = self._graphs[length] = cap.graph
+        return g
+
+    def _run_graphs(self, n_steps: int) -> int:
+        chunk = self.config.graph_chunk
+        done = 0
+        full = self._graph(chunk) if n_steps >= chunk else None
+        while full is not None and n_steps - done >= chunk:
+            self.wp.capture_launch(full)
+            done += chunk
+        rest = n_steps - done
+        if rest >= 2:
+            g = self._graph(rest)
+            if g is not None:
+                self.wp.capture_launch(g)
+                done += rest
+        return done
 
     def check(self) -> None:
         code = int(self.err.numpy()[0])
@@ -358,17 +371,18 @@ class Simulation:
             raise SimulationError(f"DEM stopped at step {self.step_count} (t = {self.time:.6g} s): {_ERRORS[code]}")
 
     # ------------------------------------------------------------------ read-outs (host)
+    # read-outs are copies: on the CPU, Warp's .numpy() is a view of the live state
     def positions(self) -> np.ndarray:
-        return self.x.numpy()
+        return self.x.numpy().copy()
 
     def velocities(self) -> np.ndarray:
-        return self.v.numpy()
+        return self.v.numpy().copy()
 
     def angular_velocities(self) -> np.ndarray:
-        return self.w.numpy()
+        return self.w.numpy().copy()
 
     def active_mask(self) -> np.ndarray:
-        return self.active.numpy().astype(bool)
+        return self.active.numpy().astype(bool)   # astype copies
 
     def kinetic_energy(self) -> tuple[float, float]:
         """(translational, rotational) kinetic energy of active particles [J], from v(t - dt/2)."""

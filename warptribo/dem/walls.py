@@ -117,3 +117,28 @@ def box(lo, hi, names=("x_lo", "x_hi", "y_lo", "y_hi", "bottom", "top"), open_to
     if not open_top:
         walls.append(quad(names[5], (x0, y0, z1), (x0, y1, z1), (x1, y1, z1), (x1, y0, z1)))
     return walls
+
+
+def closest_points(wall: Wall, pts: np.ndarray) -> np.ndarray:
+    """Closest points of the polygon to each of ``pts`` (N, 3), vectorised on the host."""
+    pts = np.asarray(pts, float)
+    v = np.asarray(wall.vertices, float)
+    n = wall.normal
+    q = pts - np.outer((pts - v[0]) @ n, n)
+    inside = np.ones(len(pts), bool)
+    best = np.full(len(pts), np.inf)
+    out = q.copy()
+    k = len(v)
+    cands = []
+    for a in range(k):
+        p0, p1 = v[a], v[(a + 1) % k]
+        inside &= (np.cross(p1 - p0, q - p0) @ n) >= 0
+        e = p1 - p0
+        t = np.clip(((pts - p0) @ e) / (e @ e), 0.0, 1.0)
+        cands.append(p0 + t[:, None] * e)
+    for c in cands:
+        d2 = np.einsum("ij,ij->i", pts - c, pts - c)
+        better = (~inside) & (d2 < best)
+        best = np.where(better, d2, best)
+        out[better] = c[better]
+    return out

@@ -173,7 +173,7 @@ def fit_prony(frequency_Hz, storage, loss, n_terms: int = 40, target: str = "joi
             return prob.solve(10.0 ** lt)[1]
 
         res = optimize.least_squares(resid, np.log10(tau), bounds=(lo, hi), x_scale=0.5,
-                                     diff_step=1e-3, max_nfev=30 * tau.size, xtol=1e-6)
+                                     diff_step=1e-3, max_nfev=60, xtol=1e-6)
         if 2 * res.cost < info["cost_nnls"]:
             tau = np.sort(10.0 ** res.x)
             x, r = prob.solve(tau)

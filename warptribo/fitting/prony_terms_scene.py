@@ -9,9 +9,16 @@ The thesis' measured EPDM master curves are not available; the synthetic EPDM-li
 3. Prony series are fitted to that master curve: ``terms_few`` (15) terms to E' alone and
    ``terms_many`` (40) terms to E' alone, to tan(delta) and jointly to E' and E'', all with
    log-spaced relaxation times spanning the data range plus ``tau_margin_decades``;
-4. each fit is scored against the data it saw and against the truth (E', E'', tan(delta) on a
-   fine grid over the fitted range): max/rms relative errors, tan(delta) oscillation
-   amplitude, bias and the share of the range where tan(delta) is >10 % too low.
+4. each fit is scored against the data it saw (``data_*``) and against the noise-free truth
+   (``truth_*``: E', E'', tan(delta) on a fine grid over the fitted range): max/rms relative
+   errors, tan(delta) oscillation amplitude, bias and the share of the range where
+   tan(delta) is >10 % too low.
+
+``excess_loss_factor`` h > 0 (preset ``hysteretic``: 0.02) adds a rate-independent loss
+E'' + h E' to the data and to the truth it is scored against (see
+:func:`warptribo.materials.reference.with_excess_loss`): a hypothesis for why measured
+filled-rubber tan(delta) is not fully Kramers-Kronig-consistent with E', under which a
+Prony fit to E' alone underestimates tan(delta) across the whole range.
 
 Named results in summary.json: ``master_curve`` (shift errors, WLF constants) and one
 dict per fit (``fit_15_storage``, ``fit_40_storage``, ``fit_40_tandelta``, ``fit_40_joint``),
@@ -42,6 +49,7 @@ class Params:
     terms_few: int = param(15, lo=1, hi=500, doc="terms of the small model (fitted to E' alone)")
     terms_many: int = param(40, lo=1, hi=500, doc="terms of the large models")
     tau_margin_decades: float = param(1.0, lo=0.0, hi=6.0, doc="relaxation times extend this far beyond the data range")
+    excess_loss_factor: float = param(0.0, lo=0.0, hi=0.5, doc="rate-independent excess tan delta h added to the data (E'' + h E'); 0 = pure linear viscoelastic data")
     residual: str = param("relative", choices=("relative", "log", "absolute"), doc="residual weighting of all fits")
     grid_per_decade: int = param(20, lo=2, hi=200, doc="points per decade of the truth comparison grid")
 
@@ -62,7 +70,8 @@ def _short(m: dict) -> dict:
 
 
 def run(params: Params, ctx) -> dict:
-    from ..materials import KELVIN, build_master_curve, epdm_like, fit_wlf, isotherms, plot_master_curve, save_material
+    from ..materials import (KELVIN, build_master_curve, epdm_like, fit_wlf, isotherms, plot_master_curve,
+                             save_material, with_excess_loss)
     from ..plotting import figure
     from .metrics import fit_metrics
     from .plots import plot_fit
@@ -73,8 +82,9 @@ def run(params: Params, ctx) -> dict:
     T_ref = params.T_ref_C + KELVIN
     if abs(params.T_ref_C - 25.0) > 1e-12:
         truth = truth.at_temperature(T_ref)
+    h = params.excess_loss_factor
     iso = isotherms(truth, params.T_min_C, params.T_max_C, params.T_step_C, params.f_min_Hz, params.f_max_Hz,
-                    params.points_per_isotherm, params.noise_rel, params.seed)
+                    params.points_per_isotherm, params.noise_rel, params.seed, excess_loss_factor=h)
     prog.update(1)
     mc = build_master_curve(iso.frequency_Hz, iso.temperature, iso.storage, iso.loss, T_ref)
     la_true = np.array([truth.log10_aT(T) for T in mc.temperatures])
@@ -93,7 +103,7 @@ def run(params: Params, ctx) -> dict:
             f"fit_{params.terms_many}_joint": (params.terms_many, "joint")}
     n_grid = int(np.log10(f.max() / f.min()) * params.grid_per_decade) + 1
     fg = np.logspace(np.log10(f.min()), np.log10(f.max()), n_grid)
-    gs, gl = truth.moduli(2 * np.pi * fg)
+    gs, gl = with_excess_loss(truth, 2 * np.pi * fg, h)
     out, models = {}, {}
     curves = [fg, gl / gs]
     for name, (n, target) in runs.items():
@@ -115,9 +125,10 @@ def run(params: Params, ctx) -> dict:
                      attrs={"columns": ["frequency_Hz", "truth"] + list(runs)})
     plot_master_curve(mc, ctx.plot_path("master_curve"), shift_law=wlf, model=truth,
                       title=f"synthetic EPDM-like master curve at {params.T_ref_C:g} C")
-    plot_fit(ctx.plot_path("fits"), f, s, l, models, title="Prony fits to the master curve", truth=truth)
+    plot_fit(ctx.plot_path("fits"), f, s, l, models, title="Prony fits to the master curve",
+             truth=truth if h == 0 else None)
     with figure(ctx.plot_path("tandelta"), size=(8, 4.5)) as (fig, ax):
-        ax.semilogx(fg, gl / gs, "k-", lw=2, label="truth (synthetic EPDM)")
+        ax.semilogx(fg, gl / gs, "k-", lw=2, label="truth (synthetic EPDM)" + (f" + excess loss {h:g}" if h else ""))
         for name, m in models.items():
             ax.semilogx(fg, m.tan_delta(2 * np.pi * fg), "-", lw=1.1, label=name.replace("fit_", ""))
         ax.set_xlabel(f"reduced frequency [Hz] at {params.T_ref_C:g} C"); ax.set_ylabel("tan delta")

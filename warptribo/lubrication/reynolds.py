@@ -306,44 +306,61 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
         val, da, db = ncp(P, 1.0 - th)
         return np.concatenate([A_P @ P + A_T @ th + b, val]), da, db
 
-    # initial guess: the full-film solution (or a previous solution)
-    if initial is not None and initial.p.shape == x.shape:
-        P = (reduced_pressure(initial.p[1:-1], alpha, p_amb) - w_cav) / w_ref
-        th = np.clip(initial.theta[1:-1], 0.0, 1.0).copy()
-    else:
-        th = np.ones(n)
-        P = spla.spsolve(A_P.tocsc(), -(A_T @ th + b))
-    Fv, da, db = residual(P, th)
-    merit = 0.5 * Fv @ Fv
-    it = 0
-    res = float(np.max(np.abs(Fv)))
-    while res > tol:
-        if it >= max_iter:
-            raise SimulationError(
-                f"Reynolds ({method}): no convergence after {it} Newton iterations, residual {res:.3e} "
-                f"(tolerance {tol:.1e}); try a finer grid or check the film (min h = {float(h.min()):.3g} m)")
-        J = sp.bmat([[A_P, A_T], [sp.diags(da), sp.diags(-db)]], format="csc")
-        try:
-            step = spla.spsolve(J, -Fv)
-        except RuntimeError as exc:  # singular factor
-            raise SimulationError(f"Reynolds ({method}): singular Newton matrix at iteration {it} ({exc})") from exc
-        if not np.all(np.isfinite(step)):
-            raise SimulationError(f"Reynolds ({method}): Newton step not finite at iteration {it}, residual {res:.3e}")
-        t = 1.0
-        for _ in range(40):
-            P1, th1 = P + t * step[:n], th + t * step[n:]
-            F1, da1, db1 = residual(P1, th1)
-            m1 = 0.5 * F1 @ F1
-            if m1 <= (1.0 - 2e-4 * t) * merit:
-                break
-            t *= 0.5
-        else:
-            raise SimulationError(
-                f"Reynolds ({method}): line search failed at iteration {it}, residual {res:.3e}; "
-                "the complementarity system has no descent direction here")
-        P, th, Fv, da, db, merit = P1, th1, F1, da1, db1, m1
+    def newton(P, th, limit, warm):
+        Fv, da, db = residual(P, th)
+        merit = 0.5 * Fv @ Fv
+        it = 0
         res = float(np.max(np.abs(Fv)))
-        it += 1
+        while res > tol:
+            if it >= limit:
+                if warm:
+                    return None
+                raise SimulationError(
+                    f"Reynolds ({method}): no convergence after {it} Newton iterations, residual {res:.3e} "
+                    f"(tolerance {tol:.1e}); try a finer grid or check the film (min h = {float(h.min()):.3g} m)")
+            J = sp.bmat([[A_P, A_T], [sp.diags(da), sp.diags(-db)]], format="csc")
+            try:
+                step = spla.spsolve(J, -Fv)
+            except RuntimeError as exc:  # singular factor
+                raise SimulationError(f"Reynolds ({method}): singular Newton matrix at iteration {it} ({exc})") from exc
+            if not np.all(np.isfinite(step)):
+                if warm:
+                    return None
+                raise SimulationError(f"Reynolds ({method}): Newton step not finite at iteration {it}, residual {res:.3e}")
+            t = 1.0
+            for _ in range(40):
+                P1, th1 = P + t * step[:n], th + t * step[n:]
+                F1, da1, db1 = residual(P1, th1)
+                m1 = 0.5 * F1 @ F1
+                if m1 <= (1.0 - 2e-4 * t) * merit:
+                    break
+                t *= 0.5
+            else:
+                if warm:
+                    return None
+                raise SimulationError(
+                    f"Reynolds ({method}): line search failed at iteration {it}, residual {res:.3e}; "
+                    "the complementarity system has no descent direction here")
+            P, th, Fv, da, db, merit = P1, th1, F1, da1, db1, m1
+            res = float(np.max(np.abs(Fv)))
+            it += 1
+        return P, th, da, db, it, res
+
+    # start from a previous solution if given (a few iterations only: a warm start with
+    # the wrong active set can make semismooth Newton crawl), else from the full film
+    out = None
+    warm_iters = 0
+    if initial is not None and initial.p.shape == x.shape:
+        P0 = (reduced_pressure(initial.p[1:-1], alpha, p_amb) - w_cav) / w_ref
+        th0 = np.clip(initial.theta[1:-1], 0.0, 1.0).copy()
+        out = newton(P0, th0, min(8, max_iter), True)
+        warm_iters = 8 if out is None else 0
+    if out is None:
+        th0 = np.ones(n)
+        P0 = spla.spsolve(A_P.tocsc(), -(A_T @ th0 + b))
+        out = newton(P0, th0, max_iter, False)
+    P, th, da, db, it, res = out
+    it += warm_iters
 
     w_int = w_cav + w_ref * P
     if alpha > 0 and np.any(alpha * w_int >= 1.0 - 1e-12):
@@ -384,11 +401,23 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
                 rows.append(np.arange(n)); cols.append(f + node_off); vals.append(sign * 0.5 * dq_dhf[f])
         Gh = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, N))
         Gh = (S @ Gh).toarray()
-        J = sp.bmat([[A_P, A_T], [sp.diags(da), sp.diags(-db)]], format="csc")
-        lu = spla.splu(J)
+        # the Newton matrix, with unknowns interleaved (P_i, theta_i), is banded (2 below,
+        # 3 above the diagonal): a LAPACK banded solve handles the N right-hand sides
+        J = sp.bmat([[A_P, A_T], [sp.diags(da), sp.diags(-db)]], format="coo")
+        perm = np.empty(2 * n, dtype=int)
+        perm[:n] = 2 * np.arange(n)
+        perm[n:] = 2 * np.arange(n) + 1
+        r_, c_ = perm[J.row], perm[J.col]
+        lo_bw, up_bw = int(max(0, np.max(r_ - c_))), int(max(0, np.max(c_ - r_)))
+        ab = np.zeros((lo_bw + up_bw + 1, 2 * n))
+        np.add.at(ab, (up_bw + r_ - c_, c_), J.data)
         rhs = np.zeros((2 * n, N))
-        rhs[:n] = -Gh
-        dx_dh = lu.solve(rhs)
+        rhs[perm[:n]] = -Gh
+        from scipy.linalg import solve_banded
+
+        sol_i = solve_banded((lo_bw, up_bw), ab, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)
+        dx_dh = np.empty_like(sol_i)
+        dx_dh[:n] = sol_i[perm[:n]]
         dP = dx_dh[:n]
         dpdh = np.zeros((N, N))
         dpdh[1:-1] = (dp_dw(w_int, alpha) * w_ref)[:, None] * dP

@@ -91,7 +91,9 @@ def run(params: Params, ctx) -> dict:
     cav = fine.cavitated
     if params.geometry == "sine":
         half = x > params.n_waves * params.wavelength_mm * 1e-3 + 1e-12
-        res["flat_half_cavitated_fraction"] = float(cav[half].mean())
+        interior = np.ones_like(cav)
+        interior[[0, -1]] = False                    # the flooded end nodes are never cavitated
+        res["flat_half_cavitated_fraction"] = float(cav[half & interior].mean())
         # each wave: cavitated nodes lie where the film diverges (dh/dx > 0) - or right after
         lam = params.wavelength_mm * 1e-3
         per_wave = []

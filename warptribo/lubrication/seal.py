@@ -107,7 +107,7 @@ class SealModel:
                               surfaces=Surfaces(self.sigma, "stationary", self.flow_factor_policy),
                               sensitivities=True, initial=initial)
 
-    def solve(self, U: float, tol: float = 1e-8, max_iter: int = 60, initial=None) -> "SealSolution":
+    def solve(self, U: float, tol: float = 1e-7, max_iter: int = 60, initial=None) -> "SealSolution":
         """Film, pressures, flow and friction at rod speed U [m/s] (sign: see module doc)."""
         if not np.isfinite(U) or U == 0:
             raise InputError(f"U: {U!r} m/s is out of range; allowed: finite and non-zero")

@@ -32,7 +32,7 @@ from .io import load_material, save_material
 from .mastercurve import (MasterCurve, build_master_curve, fit_arrhenius, fit_wlf, fit_wlf_arrhenius,
                           plot_master_curve)
 from .prony import PronyModel, loss_kernel, plane_strain_modulus, storage_kernel
-from .reference import Isotherms, epdm_like, isotherms, master_curve_data, standard_solid
+from .reference import Isotherms, epdm_like, isotherms, master_curve_data, standard_solid, with_excess_loss
 from .shift import (KELVIN, Arrhenius, NoShift, ShiftFunction, WLF, WLFArrhenius, C_to_K, K_to_C,
                     shift_from_dict)
 
@@ -40,7 +40,7 @@ __all__ = [
     "PronyModel", "plane_strain_modulus", "storage_kernel", "loss_kernel",
     "ShiftFunction", "WLF", "Arrhenius", "WLFArrhenius", "NoShift", "shift_from_dict", "C_to_K", "K_to_C",
     "KELVIN", "mooney_rivlin_from_E0", "mooney_rivlin_young", "mooney_rivlin_uniaxial",
-    "standard_solid", "epdm_like", "isotherms", "Isotherms", "master_curve_data",
+    "standard_solid", "epdm_like", "isotherms", "Isotherms", "master_curve_data", "with_excess_loss",
     "MasterCurve", "build_master_curve", "fit_wlf", "fit_arrhenius", "fit_wlf_arrhenius", "plot_master_curve",
     "load_material", "save_material",
 ]

@@ -8,8 +8,12 @@ shift ``log10 b_T``) so that ``E*(f, T) = b_T E*(f a_T, T_ref)`` (Eq. A.28):
    each is shifted against its already-shifted neighbour on the reference side.
 2. The pairwise shift minimises the mean squared mismatch in log-log space over the
    frequency overlap of the two isotherms, comparing log E' and log E'' (horizontal only)
-   or log tan(delta) (with vertical shifts: tan(delta) does not depend on b_T, so the
-   horizontal shift is found first and ``log b_T`` is then the mean log E' offset).
+   (horizontal only), or, with vertical shifts, log E' and log E'' after removing their
+   common best vertical offset together with log tan(delta) (which does not depend on
+   b_T); ``log b_T`` is then that mean offset. Where the isotherms are straight lines in
+   log-log (power-law regions, flat tan(delta)) a horizontal and a vertical shift are
+   interchangeable, so vertical shifting is ill-determined there: use it only for data
+   that need it, and check the shift law's rms printed by ``warptribo fit``.
    Each isotherm is interpolated piecewise linearly in (log f, log E); the search is a
    grid over shifts that leave at least ``min_overlap_decades`` of overlap, refined with a
    bounded scalar minimisation.
@@ -54,26 +58,34 @@ def _interp(x, xs, ys):
     return np.interp(x, xs, ys)
 
 
-def _pair_objective(d, xa, Ya, xb, Yb):
-    """Mean squared difference of curves A (fixed) and B shifted by d (x_B + d) on their overlap."""
+def _pair_objective(d, xa, Ya, xb, Yb, n_offset=0):
+    """Mean squared difference of curves A (fixed) and B shifted by d (x_B + d) on their overlap.
+
+    The first ``n_offset`` curves share one vertical offset, which is removed (least squares)
+    before the mismatch is taken; the other curves are compared as they are.
+    """
     xbs = xb + d
     lo, hi = max(xa[0], xbs[0]), min(xa[-1], xbs[-1])
     if hi - lo <= 0:
         return np.inf
     sel_b = (xbs >= lo) & (xbs <= hi)
     sel_a = (xa >= lo) & (xa <= hi)
-    err, n = 0.0, 0
+    res = []
     for Y_a, Y_b in zip(Ya, Yb):
+        r = []
         if sel_b.any():
-            r = np.interp(xbs[sel_b], xa, Y_a) - Y_b[sel_b]
-            err += float(np.sum(r * r)); n += int(sel_b.sum())
+            r.append(np.interp(xbs[sel_b], xa, Y_a) - Y_b[sel_b])
         if sel_a.any():
-            r = np.interp(xa[sel_a], xbs, Y_b) - Y_a[sel_a]
-            err += float(np.sum(r * r)); n += int(sel_a.sum())
-    return err / max(n, 1)
+            r.append(Y_a[sel_a] - np.interp(xa[sel_a], xbs, Y_b))
+        res.append(np.concatenate(r))
+    if n_offset:
+        c = float(np.mean(np.concatenate(res[:n_offset])))
+        res[:n_offset] = [r - c for r in res[:n_offset]]
+    allr = np.concatenate(res)
+    return float(np.mean(allr * allr))
 
 
-def _pair_shift(xa, Ya, xb, Yb, min_overlap):
+def _pair_shift(xa, Ya, xb, Yb, min_overlap, n_offset=0):
     """Shift d (decades) of curve B onto curve A."""
     wa, wb = xa[-1] - xa[0], xb[-1] - xb[0]
     d_lo = xa[0] - xb[-1] + min_overlap
@@ -82,11 +94,10 @@ def _pair_shift(xa, Ya, xb, Yb, min_overlap):
         raise InputError(f"frequency_Hz: isotherms span {min(wa, wb):.2f} decades, too narrow for an overlap "
                          f"of {min_overlap} decades")
     grid = np.linspace(d_lo, d_hi, max(50, int((d_hi - d_lo) / 0.01)))
-    vals = np.array([_pair_objective(d, xa, Ya, xb, Yb) for d in grid])
+    vals = np.array([_pair_objective(d, xa, Ya, xb, Yb, n_offset) for d in grid])
     k = int(np.nanargmin(vals))
-    step = grid[1] - grid[0]
     res = optimize.minimize_scalar(_pair_objective, bounds=(grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]),
-                                   args=(xa, Ya, xb, Yb), method="bounded", options={"xatol": 1e-5})
+                                   args=(xa, Ya, xb, Yb, n_offset), method="bounded", options={"xatol": 1e-5})
     d = float(res.x) if res.fun <= vals[k] else float(grid[k])
     return d, float(np.sqrt(min(res.fun, vals[k])))
 
@@ -132,7 +143,8 @@ def build_master_curve(frequency_Hz, temperature, storage, loss, T_ref: float,
             ya_s, ya_l = curves[prev][1] - lb[prev], curves[prev][2] - lb[prev]
             xb, yb_s, yb_l = curves[k]
             if vertical:
-                d, m = _pair_shift(xa, [ya_l - ya_s], xb, [yb_l - yb_s], min_overlap_decades)
+                d, m = _pair_shift(xa, [ya_s, ya_l, ya_l - ya_s], xb, [yb_s, yb_l, yb_l - yb_s],
+                                   min_overlap_decades, n_offset=2)
                 # vertical: mean offset of log E' and log E'' on the overlap
                 lo, hi = max(xa[0], xb[0] + d), min(xa[-1], xb[-1] + d)
                 sel = (xb + d >= lo) & (xb + d <= hi)

@@ -25,8 +25,9 @@
   with B = 10 MPa/decade (the filler tail) and A set so that E_inf + sum E_i = 2220 MPa;
   E_i = H(s_i)/10. The dense series IS the ground truth; any fit is judged against it.
 * :func:`isotherms` - DMA-like isotherm data from any model: frequencies 1-100 Hz, one
-  isotherm every 5 C, optional multiplicative seeded noise and optional vertical shift,
-  to exercise master-curve construction (:mod:`.mastercurve`) and fitting.
+  isotherm every 5 C, optional multiplicative seeded noise, optional vertical shift and an
+  optional rate-independent excess loss (:func:`with_excess_loss`), to exercise
+  master-curve construction (:mod:`.mastercurve`) and fitting.
 """
 
 from __future__ import annotations
@@ -106,12 +107,14 @@ class Isotherms:
 
 def isotherms(model: PronyModel, T_min_C: float = -50.0, T_max_C: float = 150.0, T_step_C: float = 5.0,
               f_min_Hz: float = 1.0, f_max_Hz: float = 100.0, points: int = 9, noise_rel: float = 0.0,
-              seed: int = 0, vertical_exponent: float = 0.0) -> Isotherms:
+              seed: int = 0, vertical_exponent: float = 0.0, excess_loss_factor: float = 0.0) -> Isotherms:
     """Isotherms of ``model`` (E', E'' at ``points`` log-spaced frequencies per temperature).
 
     ``noise_rel`` adds multiplicative log-normal noise of that relative standard deviation
     (seeded with ``seed``). ``vertical_exponent`` p applies a vertical shift
     E*(f, T) = b_T E*(f a_T, T_ref) with b_T = (T / T_ref)^p (p = 0: none).
+    ``excess_loss_factor`` h adds a rate-independent loss E''_data = E''_model + h E'_model
+    (see :func:`with_excess_loss`): data that no linear viscoelastic model fits exactly.
     """
     if T_step_C <= 0 or T_max_C < T_min_C:
         raise InputError("T_step_C: must be > 0 with T_max_C >= T_min_C")
@@ -119,6 +122,8 @@ def isotherms(model: PronyModel, T_min_C: float = -50.0, T_max_C: float = 150.0,
         raise InputError("f_min_Hz: need 0 < f_min_Hz < f_max_Hz and points >= 2")
     if noise_rel < 0:
         raise InputError(f"noise_rel: {noise_rel!r} is out of range; allowed: >= 0")
+    if excess_loss_factor < 0:
+        raise InputError(f"excess_loss_factor: {excess_loss_factor!r} is out of range; allowed: >= 0")
     temps_C = np.arange(T_min_C, T_max_C + 1e-9, T_step_C)
     f = np.logspace(np.log10(f_min_Hz), np.log10(f_max_Hz), points)
     rng = np.random.default_rng(seed)
@@ -129,6 +134,7 @@ def isotherms(model: PronyModel, T_min_C: float = -50.0, T_max_C: float = 150.0,
         la = float(model.log10_aT(T))
         b = (T / model.T_ref) ** vertical_exponent
         s, l = model.moduli(2 * np.pi * f * 10.0 ** la)
+        l = l + excess_loss_factor * s
         s, l = b * s, b * l
         if noise_rel > 0:
             s = s * np.exp(noise_rel * rng.standard_normal(points))
@@ -141,9 +147,23 @@ def isotherms(model: PronyModel, T_min_C: float = -50.0, T_max_C: float = 150.0,
 
 
 def master_curve_data(model: PronyModel, f_min_Hz: float = 10 ** -3.5, f_max_Hz: float = 1e12,
-                      per_decade: int = 10):
+                      per_decade: int = 10, excess_loss_factor: float = 0.0):
     """Noise-free E', E'' of ``model`` at its reference temperature on a log grid: (f_Hz, E', E'')."""
     n = int(round(np.log10(f_max_Hz / f_min_Hz) * per_decade)) + 1
     f = np.logspace(np.log10(f_min_Hz), np.log10(f_max_Hz), n)
-    s, l = model.moduli(2 * np.pi * f)
+    s, l = with_excess_loss(model, 2 * np.pi * f, excess_loss_factor)
     return f, s, l
+
+
+def with_excess_loss(model: PronyModel, w, h: float = 0.0):
+    """(E', E'' + h E') of ``model`` at ``w`` [rad/s]: a rate-independent excess loss factor h.
+
+    A MODELLING ASSUMPTION for synthetic "measured" data, not part of the material model:
+    filled rubbers tested at finite dynamic strain dissipate energy in the filler network
+    almost independently of rate, which adds to tan(delta) without the E' dispersion that
+    Kramers-Kronig would demand. No Prony series reproduces such data exactly: a fit to E'
+    alone then underestimates tan(delta) by about h everywhere (the thesis' App. C finding),
+    a fit to tan(delta) alone distorts E'. h = 0 gives the linear viscoelastic truth.
+    """
+    s, l = model.moduli(w)
+    return s, l + h * s

@@ -293,14 +293,15 @@ def radial_average(spec, n_bins: int = 30, f_min: float | None = None, f_max: fl
     """Isotropic PSD curve from a :class:`Spectrum2D` (ring averages of ``A`` at
     ``|f|``) or log re-binning of a :class:`LineSpectrum`.
 
-    Defaults follow the thesis: ``f_min = 1/(M dx)``, ``f_max = 1/(2 dx)``,
+    Defaults follow the thesis: ``f_min = 1/(M dx)``, ``f_max = 1/(2 dx)`` (for
+    ``dy > dx`` the smaller Nyquist frequency ``1/(2 dy)``, so every ring is complete),
     ``n_bins`` log-spaced centres; each bin spans a factor ``r`` centred
     (geometrically) on its centre, the last one stops at ``f_max``. DC is never
     included.
     """
     if isinstance(spec, Spectrum2D):
         f_lo = 1.0 / (spec.M * spec.dx) if f_min is None else f_min
-        f_hi = 1.0 / (2.0 * spec.dx) if f_max is None else f_max
+        f_hi = 1.0 / (2.0 * max(spec.dx, spec.dy)) if f_max is None else f_max
         FX, FY = np.meshgrid(spec.fx, spec.fy)
         fmag, values, dim = np.hypot(FX, FY).ravel(), spec.psd.ravel(), 2
     elif isinstance(spec, LineSpectrum):

@@ -1,0 +1,111 @@
+"""Wall-force, pressure, discharge and flow-pattern diagnostics of a container run (host side).
+
+Sign convention: forces are those the particles exert ON the walls; "downward" parts
+are -z components. At rest the weight G is carried by the bottom (normal forces), the
+z-parts of the normal forces on inclined walls, and the z-parts of wall friction:
+    G = F_bottom + sum_inclined F_N,z + sum_walls F_f,z      (REFERENCE §1)
+so the share carried by wall friction can be had from the balance,
+    share_balance = (G - F_bottom - sum F_N,z) / G,
+or directly, share_direct = sum F_f,z / G; at rest the two agree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .containers import Container, strip_area
+
+
+def force_balance(sn: np.ndarray, st: np.ndarray, container: Container, weight: float) -> dict:
+    """Rest-state force shares from per-wall normal (sn) and friction (st) force sums [N]."""
+    names = [w.name for w in container.walls]
+    idx = {n: k for k, n in enumerate(names)}
+    bottom = float(sum(-sn[idx[n], 2] for n in container.bottom))
+    normal_z = float(sum(-sn[idx[n], 2] for n in container.inclined))
+    friction_z = float(-st[:, 2].sum())
+    return {
+        "bottom_force_N": bottom,
+        "inclined_normal_z_N": normal_z,
+        "friction_z_N": friction_z,
+        "friction_share_balance": (weight - bottom - normal_z) / weight,
+        "friction_share_direct": friction_z / weight,
+        "balance_closure": (bottom + normal_z + friction_z) / weight,
+        "wall_normal_force_sums_N": {n: float(np.linalg.norm(sn[idx[n]])) for n in names},
+        "wall_friction_force_sums_N": {n: float(np.linalg.norm(st[idx[n]])) for n in names},
+    }
+
+
+class PressureAccumulator:
+    """Sums normal wall forces in height bins of ``bin_h`` over samples, then turns them into
+    pressures on strips of a given height moved up in steps of one bin."""
+
+    def __init__(self, container: Container, bin_h: float):
+        self.c = container
+        self.bin_h = bin_h
+        self.nbins = int(np.ceil(container.height / bin_h)) + 1
+        self.sums = np.zeros((len(container.walls), self.nbins))
+        self.samples = 0
+
+    def add(self, contacts: dict) -> None:
+        z = contacts["point"][:, 2]
+        f = np.linalg.norm(contacts["normal_force"], axis=1)
+        b = np.clip((z / self.bin_h).astype(int), 0, self.nbins - 1)
+        np.add.at(self.sums, (contacts["wall"], b), f)
+        self.samples += 1
+
+    def profile(self, wall_names: list[str], strip_h: float) -> dict:
+        """Mean pressure over the named walls on strips of height strip_h [Pa] vs strip centre [m]."""
+        if self.samples == 0 or not wall_names:
+            return {"z_m": [], "pressure_Pa": []}
+        k = max(1, int(round(strip_h / self.bin_h)))
+        idx = [[w.name for w in self.c.walls].index(n) for n in wall_names]
+        z_c, p = [], []
+        for start in range(0, self.nbins - k + 1):
+            z0, z1 = start * self.bin_h, (start + k) * self.bin_h
+            area = sum(strip_area(self.c.walls[i], z0, z1) for i in idx)
+            if area <= 0:
+                continue
+            force = self.sums[idx, start:start + k].sum() / self.samples
+            z_c.append(0.5 * (z0 + z1))
+            p.append(force / area)
+        return {"z_m": z_c, "pressure_Pa": p}
+
+    def state(self) -> dict:
+        return {"sums": self.sums.copy(), "samples": self.samples}
+
+    def load(self, st: dict) -> None:
+        self.sums = np.array(st["sums"])
+        self.samples = int(st["samples"])
+
+
+def discharge_rate(t: np.ndarray, mass: np.ndarray, t_open: float, delay: float, total: float,
+                   max_fraction: float = 0.6) -> float:
+    """Discharge rate [kg/s]: slope of a line fitted to the discharged mass over the steady part,
+    from ``delay`` after opening until ``max_fraction`` of the mass has left."""
+    sel = (t >= t_open + delay) & (mass <= max_fraction * total)
+    if sel.sum() < 3:
+        return float("nan")
+    return float(np.polyfit(t[sel], mass[sel], 1)[0])
+
+
+def height_bands(z: np.ndarray, n_bands: int = 5) -> np.ndarray:
+    """Band index 0..n-1 by initial height (equal-height layers between lowest and highest)."""
+    lo, hi = float(z.min()), float(z.max())
+    return np.clip(((z - lo) / max(hi - lo, 1e-30) * n_bands).astype(int), 0, n_bands - 1)
+
+
+def stagnant_fraction(x_open: np.ndarray, x_now: np.ndarray, still_inside: np.ndarray, d: float,
+                      threshold_d: float = 0.5) -> float:
+    """Share of the particles still in the container that moved less than threshold_d * d since
+    the outlet opened. Mass flow keeps the whole bed moving (share ~ 0); funnel flow leaves
+    stagnant zones (a finite share)."""
+    if still_inside.sum() == 0:
+        return 0.0
+    disp = np.linalg.norm(x_now - x_open, axis=1)
+    return float(np.mean(disp[still_inside] < threshold_d * d))
+
+
+def beverloo_square(rho_bulk: float, g: float, outlet: float, d: float, C: float, k: float) -> float:
+    """Beverloo rate for a square outlet, in the hydraulic-diameter form
+    W = C rho_b sqrt(g) (D_h - k d)^(5/2), D_h = side of the square [kg/s]."""
+    return C * rho_bulk * np.sqrt(g) * max(outlet - k * d, 0.0) ** 2.5
