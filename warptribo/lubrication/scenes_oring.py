@@ -63,6 +63,8 @@ class Params:
     halfspace_datum_mm: float = param(1.5, lo=0.0, hi=1e4, lo_open=True, units="mm")
     influence_file: str = param("", doc="CSV or HDF5 influence matrix (elasticity = 'file')")
     flow_factor_policy: str = param("clamp", choices=("clamp", "error"))
+    shear_flow_sign: str = param("physical", choices=("physical", "plus"),
+                                 doc="'physical': -Phi_s (rough seal at rest, Patir-Cheng); 'plus': +Phi_s as eq. 4.22 reads literally")
     plots: bool = param(True)
 
     def __post_init__(self):
@@ -89,7 +91,8 @@ def build_model(p: Params, n_nodes: int | None = None, viscosity: float | None =
     pa = p.ambient_pressure_MPa * 1e6
     return SealModel(x, ps, I, p.sigma_um * 1e-6, p.asperity_radius_um * 1e-6, p.asperity_density_m2, E, p.nu,
                      viscosity or p.viscosity_Pa_s, p.alpha_1_Pa, pa, p.cavitation_pressure_MPa * 1e6,
-                     pa + p.sealed_pressure_MPa * 1e6, pa, p.mu_contact, p.flow_factor_policy)
+                     pa + p.sealed_pressure_MPa * 1e6, pa, p.mu_contact, p.flow_factor_policy,
+                     "stationary" if p.shear_flow_sign == "physical" else "moving")
 
 
 def strokes(model: SealModel, U: float, circumference: float) -> dict:

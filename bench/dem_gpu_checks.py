@@ -1,0 +1,51 @@
+"""Checks that need a GPU: same-device determinism and checkpoint/resume on CUDA, and
+CPU-vs-CUDA agreement on a short dense-bed run. Prints one line per check.
+
+    python bench/dem_gpu_checks.py --device cuda
+"""
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from test_dem_engine import _bed  # noqa: E402
+
+
+def bed(device, **cfg):
+    import test_dem_engine as t
+    from warptribo.dem.contact_law import ContactLaw
+    from warptribo.dem.packing import hcp_lattice
+    from warptribo.dem.simulation import DemConfig, Particles, Simulation
+    from warptribo.dem.walls import box
+    D, R = t.D, t.R
+    x = hcp_lattice((0, 0, 0), (8 * D, 8 * D, 6 * D), D, gap=-2e-5 * D)
+    rng = np.random.default_rng(0)
+    radius = R * rng.uniform(0.99998, 1.0, len(x))
+    v = rng.normal(0, 0.05, x.shape)
+    return Simulation(Particles(x=x, radius=radius, density=t.RHO, v=v), box((0, 0, 0), (8 * D, 8 * D, 10 * D)),
+                      ContactLaw(), DemConfig(dt=5e-7, skin=0.05 * R, **cfg), device)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--device", default="cuda")
+    a = ap.parse_args()
+    s1 = bed(a.device); s1.run(6000)
+    s2 = bed(a.device); s2.run(6000)
+    print("same-device determinism:", np.array_equal(s1.positions(), s2.positions()), "rebuilds", s1.rebuilds)
+    s3 = bed(a.device); s3.run(3000); st = s3.state(); s3.run(3000)
+    s4 = bed(a.device); s4.load_state(st); s4.run(3000)
+    print("checkpoint resume bit-identical:", np.array_equal(s3.positions(), s4.positions()))
+    s5 = bed(a.device, rebuild_every_step=True); s5.run(6000)
+    print("skin vs every-step rebuild max |dx|:", float(np.abs(s5.positions() - s1.positions()).max()))
+    c = bed("cpu"); c.run(6000)
+    print("cpu vs", a.device, "max |dx| [m]:", float(np.abs(c.positions() - s1.positions()).max()),
+          "max |dv| [m/s]:", float(np.abs(c.velocities() - s1.velocities()).max()))
+
+
+if __name__ == "__main__":
+    main()

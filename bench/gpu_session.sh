@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# One GPU session's work (after the warp wheel is stashed, see README "GPU runs"):
+#   . .gpu/c/gpu-install.sh && bash bench/gpu_session.sh
+set -u
+OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
+export WARP_CACHE_PATH=/tmp/warp-cache
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$OUT/gpu.txt"
+python3 bench/dem_gpu_checks.py --device cuda 2>&1 | grep -v "^Warp\|^   " | tee "$OUT/gpu_checks.txt"
+python3 bench/dem.py --device cuda --sizes 2000 40000 400000 --steps 2000 --json "$OUT/dem_bench_cuda.json" 2>&1 | tee "$OUT/dem_bench_cuda.txt"
