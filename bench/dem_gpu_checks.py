@@ -16,18 +16,7 @@ from test_dem_engine import _bed  # noqa: E402
 
 
 def bed(device, **cfg):
-    import test_dem_engine as t
-    from warptribo.dem.contact_law import ContactLaw
-    from warptribo.dem.packing import hcp_lattice
-    from warptribo.dem.simulation import DemConfig, Particles, Simulation
-    from warptribo.dem.walls import box
-    D, R = t.D, t.R
-    x = hcp_lattice((0, 0, 0), (8 * D, 8 * D, 6 * D), D, gap=-2e-5 * D)
-    rng = np.random.default_rng(0)
-    radius = R * rng.uniform(0.99998, 1.0, len(x))
-    v = rng.normal(0, 0.05, x.shape)
-    return Simulation(Particles(x=x, radius=radius, density=t.RHO, v=v), box((0, 0, 0), (8 * D, 8 * D, 10 * D)),
-                      ContactLaw(), DemConfig(dt=5e-7, skin=0.05 * R, **cfg), device)
+    return _bed(device=device, **cfg)
 
 
 def main():

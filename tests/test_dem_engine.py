@@ -22,7 +22,7 @@ D = 2 * R
 M = sphere_mass(R, RHO)
 
 
-def _bed(seed=0, **cfg):
+def _bed(seed=0, device="cpu", **cfg):
     """A dense, polydisperse bed dropped into a box: many contacts, several rebuilds."""
     x = hcp_lattice((0, 0, 0), (8 * D, 8 * D, 6 * D), D, gap=-2e-5 * D)   # touching, slightly pre-compressed
     rng = np.random.default_rng(seed)
@@ -30,7 +30,7 @@ def _bed(seed=0, **cfg):
     v = rng.normal(0, 0.05, x.shape)
     walls = box((0, 0, 0), (8 * D, 8 * D, 10 * D))
     return Simulation(Particles(x=x, radius=radius, density=RHO, v=v), walls, ContactLaw(),
-                      DemConfig(dt=5e-7, skin=0.05 * R, **cfg), "cpu")
+                      DemConfig(dt=5e-7, skin=0.05 * R, **cfg), device)
 
 
 @pytest.fixture(scope="module")
