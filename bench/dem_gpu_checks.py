@@ -10,13 +10,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from test_dem_engine import _bed  # noqa: E402
-
-
-def bed(device, **cfg):
-    return _bed(device=device, **cfg)
+from warptribo.dem.packing import rattling_bed as bed  # noqa: E402
 
 
 def main():

@@ -11,7 +11,7 @@ import pytest
 
 from warptribo.dem.contact_law import ContactLaw, hertz_collision_time, sphere_mass
 from warptribo.dem.impacts import ImpactSet, run_impacts
-from warptribo.dem.packing import cubic_lattice, hcp_lattice
+from warptribo.dem.packing import cubic_lattice, rattling_bed
 from warptribo.dem.reference import normal_impact
 from warptribo.dem.simulation import DemConfig, Particles, Simulation
 from warptribo.dem.walls import box
@@ -22,15 +22,9 @@ D = 2 * R
 M = sphere_mass(R, RHO)
 
 
-def _bed(seed=0, device="cpu", **cfg):
-    """A dense, polydisperse bed dropped into a box: many contacts, several rebuilds."""
-    x = hcp_lattice((0, 0, 0), (8 * D, 8 * D, 6 * D), D, gap=-2e-5 * D)   # touching, slightly pre-compressed
-    rng = np.random.default_rng(seed)
-    radius = R * rng.uniform(0.99998, 1.0, len(x))
-    v = rng.normal(0, 0.05, x.shape)
-    walls = box((0, 0, 0), (8 * D, 8 * D, 10 * D))
-    return Simulation(Particles(x=x, radius=radius, density=RHO, v=v), walls, ContactLaw(),
-                      DemConfig(dt=5e-7, skin=0.05 * R, **cfg), device)
+def _bed(**cfg):
+    """A dense bed of ~450 spheres, pre-compressed and rattling: many contacts, several rebuilds."""
+    return rattling_bed("cpu", **cfg)
 
 
 @pytest.fixture(scope="module")
