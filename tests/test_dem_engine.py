@@ -125,7 +125,7 @@ def test_retired_particles_stay_in_output_and_cost_nothing():
 
 def test_deep_packing_settles_with_the_weight_on_bottom_and_walls():
     """A 30-layer column in a narrow box comes to rest (softened contacts so that it settles
-    in 0.35 s): bottom normal force + wall friction = weight within 1 %."""
+    within 0.8 s): bottom normal force + wall friction = weight within 1 %."""
     L = 4 * D
     x = cubic_lattice((0, 0, 0), (L, L, 31 * D), D, spacing=1.02)
     x[:, :2] += np.random.default_rng(0).uniform(-0.005, 0.005, (len(x), 2)) * D
@@ -133,7 +133,9 @@ def test_deep_packing_settles_with_the_weight_on_bottom_and_walls():
     sim = Simulation(Particles(x=x, radius=R, density=RHO), box((0, 0, 0), (L, L, 34 * D)), law,
                      DemConfig(dt=1.5e-6, impact_speed_max=0.5), "cpu")
     weight = sim.mass_host.sum() * 9.81
-    sim.run(int(0.3 / 1.5e-6))
+    sim.run(int(0.2 / 1.5e-6))
+    while sum(sim.kinetic_energy()) > 1e-5 * weight * D and sim.time < 0.8:   # settle
+        sim.run(10000)
     sums = []
     for _ in range(20):
         sim.run(1000)

@@ -101,3 +101,22 @@ def test_bad_scene_input_names_field(tmp_path):
     with pytest.raises(InputError, match="^p_static"):
         m = oring_model()
         SealModel(m.x, np.zeros_like(m.x), m.influence, 0.4e-6, 1e-6, 1e13, 10e6, 0.48, 0.02)
+
+
+def test_oring_from_files_matches_parametric(tmp_path):
+    # the FE-export path: static pressure and influence matrix written to CSV / HDF5 and
+    # read back must give the parametric run's numbers (1e-9)
+    from warptribo.lubrication.scenes_oring import Params, build_model
+
+    m = build_model(Params())
+    np.savetxt(tmp_path / "static.csv", np.column_stack([m.x, m.p_static]), delimiter=",", header="x [m], p [Pa]")
+    elasticity.save_influence_matrix(tmp_path / "I.h5", m.x, m.influence)
+    ref = run_scene("oring", "ci", out_dir=tmp_path / "a", quiet=True)
+    got = run_scene("oring", "ci", out_dir=tmp_path / "b", quiet=True,
+                    overrides={"static_profile": "file", "static_file": str(tmp_path / "static.csv"),
+                               "elasticity": "file", "influence_file": str(tmp_path / "I.h5")})
+    for k in ("flow_outstroke_mm3_s", "flow_instroke_mm3_s", "fluid_peak_outstroke_MPa", "friction_outstroke_N"):
+        assert got[k] == pytest.approx(ref[k], rel=1e-9)
+    with pytest.raises(InputError, match="^influence_file"):
+        run_scene("oring", "ci", out_dir=tmp_path / "c", quiet=True,
+                  overrides={"n_nodes": "21", "elasticity": "file", "influence_file": str(tmp_path / "I.h5")})

@@ -5,10 +5,11 @@ per step, far below the float32 spacing of positions near 0.3 m (3e-8 m), and
 resting overlaps of about 1 um would keep only ~1.5 digits in float32.
 
 Layout: per-particle arrays indexed by particle id; neighbour and wall-contact
-slots are flat arrays ``[i * max_slots + s]``. Each particle gathers the forces of
-its own contacts (a full neighbour list, every pair seen from both sides with the
-same arithmetic), so no float atomics touch the state: results are bit-identical
-run to run on any device, and the pair forces are exact negatives of each other.
+slots are flat arrays ``[i * max_slots + s]``. The neighbour list is full (each
+particle lists all partners, sorted by id); a pair's force is computed once, in the
+slot of its lower id, and each particle then gathers its forces in partner order
+(``gather_forces``). No float atomics touch the state: results are bit-identical run
+to run on any device, and the pair forces are exact negatives of each other.
 """
 
 import warp as wp
@@ -215,51 +216,109 @@ def contact_force(n: wp.vec3d, overlap: wp.float64, v_rel: wp.vec3d, xi_old: wp.
 
 
 @wp.kernel
-def particle_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
-                    radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
-                    nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
-                    hist: wp.array(dtype=wp.vec3d), max_nbr: int,
-                    kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
-                    gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
-                    f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d),
-                    fn_out: wp.array(dtype=wp.float64), err: wp.array(dtype=wp.int32)):
-    """Particle–particle contacts; writes (not adds) f and t of particle i."""
+def build_mirrors(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32), max_nbr: int,
+                  mirror: wp.array(dtype=wp.int32), err: wp.array(dtype=wp.int32)):
+    """For each slot (i, s) with partner j < i: the slot of i in j's (sorted) list."""
+    i = wp.tid()
+    base = i * max_nbr
+    for s in range(count[i]):
+        j = nbr[base + s]
+        m = int(-1)
+        if j < i:
+            lo = int(0)
+            hi = count[j] - 1
+            while lo <= hi:
+                mid = (lo + hi) // 2
+                v = nbr[j * max_nbr + mid]
+                if v == i:
+                    m = mid
+                    lo = hi + 1
+                elif v < i:
+                    lo = mid + 1
+                else:
+                    hi = mid - 1
+            if m < 0:
+                wp.atomic_max(err, 0, ERR_OVERFLOW_NBR)   # j's list overflowed and lost i
+        mirror[base + s] = m
+
+
+@wp.kernel
+def pair_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
+                nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                hist: wp.array(dtype=wp.vec3d), max_nbr: int,
+                kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
+                gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
+                pf: wp.array(dtype=wp.vec3d), pti: wp.array(dtype=wp.vec3d), ptj: wp.array(dtype=wp.vec3d),
+                fn_out: wp.array(dtype=wp.float64), err: wp.array(dtype=wp.int32)):
+    """Particle–particle contacts, each pair once (slot of the lower id): force on i, torques on
+    i and j, per slot. The tangential spring lives in that slot."""
     i = wp.tid()
     zero = wp.float64(0.0)
     half = wp.float64(0.5)
+    zv = wp.vec3d(zero, zero, zero)
+    base = i * max_nbr
+    xi_ = x[i]
+    ri = radius[i]
+    live_i = active[i] != 0
+    for s in range(count[i]):
+        j = nbr[base + s]
+        if j < i:
+            continue
+        k = base + s
+        d = x[j] - xi_
+        rj = radius[j]
+        rsum = ri + rj
+        d2 = wp.length_sq(d)
+        if (not live_i) or active[j] == 0 or d2 >= rsum * rsum:
+            hist[k] = zv                 # contact ends: spring dropped
+            pf[k] = zv
+            pti[k] = zv
+            ptj[k] = zv
+            fn_out[k] = zero
+            continue
+        dist = wp.sqrt(d2)
+        overlap = rsum - dist
+        if overlap > max_overlap_ratio * wp.min(ri, rj):
+            wp.atomic_max(err, 0, ERR_OVERLAP)
+        n = d / dist
+        # lever arms to the middle of the overlap: torques then conserve angular momentum
+        arm_i = n * (ri - half * overlap)
+        arm_j = -n * (rj - half * overlap)
+        v_rel = (v[i] + wp.cross(w[i], arm_i)) - (v[j] + wp.cross(w[j], arm_j))
+        kn = kn_const
+        if kn <= zero:
+            kn = wp.float64(4.0 / 3.0) * e_eff * wp.sqrt(ri * rj / (ri + rj))
+        fn, ft, xi_new = contact_force(n, overlap, v_rel, hist[k], kn, gamma_n, kt, gamma_t, mu, dt)
+        hist[k] = xi_new
+        fn_out[k] = fn
+        pf[k] = ft - n * fn
+        pti[k] = wp.cross(arm_i, ft)
+        ptj[k] = wp.cross(arm_j, -ft)
+
+
+@wp.kernel
+def gather_forces(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32), mirror: wp.array(dtype=wp.int32),
+                  max_nbr: int, active: wp.array(dtype=wp.int32),
+                  pf: wp.array(dtype=wp.vec3d), pti: wp.array(dtype=wp.vec3d), ptj: wp.array(dtype=wp.vec3d),
+                  f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d)):
+    """Sum the pair forces of particle i in partner order (deterministic): its own slots, and
+    minus the force of the pairs stored by lower ids. Writes (not adds) f and t."""
+    i = wp.tid()
+    zero = wp.float64(0.0)
     fi = wp.vec3d(zero, zero, zero)
     ti = wp.vec3d(zero, zero, zero)
     base = i * max_nbr
     if active[i] != 0:
-        xi_ = x[i]
-        ri = radius[i]
         for s in range(count[i]):
             j = nbr[base + s]
-            d = x[j] - xi_
-            rj = radius[j]
-            rsum = ri + rj
-            d2 = wp.length_sq(d)
-            fn_out[base + s] = zero
-            if active[j] == 0 or d2 >= rsum * rsum:
-                hist[base + s] = wp.vec3d(zero, zero, zero)  # contact ends: spring dropped
-                continue
-            dist = wp.sqrt(d2)
-            overlap = rsum - dist
-            if overlap > max_overlap_ratio * wp.min(ri, rj):
-                wp.atomic_max(err, 0, ERR_OVERLAP)
-            n = d / dist
-            # lever arms to the middle of the overlap: torques then conserve angular momentum
-            arm_i = n * (ri - half * overlap)
-            arm_j = -n * (rj - half * overlap)
-            v_rel = (v[i] + wp.cross(w[i], arm_i)) - (v[j] + wp.cross(w[j], arm_j))
-            kn = kn_const
-            if kn <= zero:
-                kn = wp.float64(4.0 / 3.0) * e_eff * wp.sqrt(ri * rj / (ri + rj))
-            fn, ft, xi_new = contact_force(n, overlap, v_rel, hist[base + s], kn, gamma_n, kt, gamma_t, mu, dt)
-            hist[base + s] = xi_new
-            fn_out[base + s] = fn
-            fi = fi + ft - n * fn
-            ti = ti + wp.cross(arm_i, ft)
+            if j < i:
+                k = j * max_nbr + mirror[base + s]
+                fi = fi - pf[k]
+                ti = ti + ptj[k]
+            else:
+                fi = fi + pf[base + s]
+                ti = ti + pti[base + s]
     f[i] = fi
     t[i] = ti
 

@@ -152,6 +152,10 @@ class Simulation:
         self.nbr_count_b = wp.zeros_like(self.nbr_count)
         self.hist_b = wp.zeros_like(self.hist)
         self.pp_fn = wp.zeros(n * mn, dtype=f64, device=dev)
+        self.mirror = wp.zeros(n * mn, dtype=wp.int32, device=dev)
+        self.pf = wp.zeros(n * mn, dtype=v3, device=dev)
+        self.pti = wp.zeros(n * mn, dtype=v3, device=dev)
+        self.ptj = wp.zeros(n * mn, dtype=v3, device=dev)
 
         self.wc = wp.zeros(n * mw, dtype=wp.int32, device=dev)
         self.wc_count = wp.zeros(n, dtype=wp.int32, device=dev)
@@ -259,6 +263,8 @@ class Simulation:
         wp.copy(self.nbr, self.nbr_b)
         wp.copy(self.nbr_count, self.nbr_count_b)
         wp.copy(self.hist, self.hist_b)
+        wp.launch(K.build_mirrors, n, inputs=[self.nbr, self.nbr_count, cfg.max_neighbors, self.mirror, self.err],
+                  device=dev)
         wp.launch(K.build_wall_candidates, n, inputs=[
             self.x, self.radius, self.active, self.wall_v, self.wall_nv, self.wall_n, self.n_walls, self.skin,
             self.wc, self.wc_count, self.whist, self.wc_b, self.wc_count_b, self.whist_b,
@@ -272,10 +278,12 @@ class Simulation:
     def _forces(self) -> None:
         wp, K, cfg, law, n, dev = self.wp, self.K, self.config, self.law, self.n, self.device
         e_pp, e_pw = law.e_eff_pp, law.e_eff_pw
-        wp.launch(K.particle_forces, n, inputs=[
+        wp.launch(K.pair_forces, n, inputs=[
             self.x, self.v, self.w, self.radius, self.active, self.nbr, self.nbr_count, self.hist,
             cfg.max_neighbors, law.kn, e_pp, law.gamma_n, law.kt, law.gamma_t, law.mu_pp, cfg.dt,
-            cfg.max_overlap_ratio, self.f, self.t, self.pp_fn, self.err], device=dev)
+            cfg.max_overlap_ratio, self.pf, self.pti, self.ptj, self.pp_fn, self.err], device=dev)
+        wp.launch(K.gather_forces, n, inputs=[self.nbr, self.nbr_count, self.mirror, cfg.max_neighbors, self.active,
+                                              self.pf, self.pti, self.ptj, self.f, self.t], device=dev)
         if self.n_walls:
             wp.launch(K.wall_forces, n, inputs=[
                 self.x, self.v, self.w, self.radius, self.active, self.wall_v, self.wall_nv, self.wall_n,
@@ -433,7 +441,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ checkpoints
     _STATE = ("x", "v", "w", "f", "t", "active", "retired_step", "x_ref", "step_ctr", "rebuild_ctr", "rebuild_flag", "err",
-              "nbr", "nbr_count", "hist", "pp_fn", "wc", "wc_count", "whist", "cpoint", "cdist", "wf_n", "wf_t")
+              "nbr", "nbr_count", "hist", "pp_fn", "mirror", "pf", "pti", "ptj", "wc", "wc_count", "whist", "cpoint", "cdist", "wf_n", "wf_t")
 
     def state(self) -> dict:
         """Everything needed to continue bit-identically (host copies)."""

@@ -311,7 +311,9 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
         merit = 0.5 * Fv @ Fv
         it = 0
         res = float(np.max(np.abs(Fv)))
-        while res > tol:
+        # always take at least one Newton step: on fine grids a residual just below tol
+        # can still leave pressure errors amplified by the conditioning (~N^2)
+        while res > tol or it == 0:
             if it >= limit:
                 if warm:
                     return None
@@ -336,6 +338,8 @@ def solve_reynolds(x, h, U: float, eta0: float, alpha: float = 0.0, p_amb: float
                     break
                 t *= 0.5
             else:
+                if res <= tol:          # already converged: the polishing step found no decrease
+                    break
                 if warm:
                     return None
                 raise SimulationError(

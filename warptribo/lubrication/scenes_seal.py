@@ -46,7 +46,6 @@ def influence(kind: str, x, E, nu, layer_thickness, datum, path: str = ""):
 def plot_stroke(path, sol, title: str):
     x = sol.x * 1e3
     with figure(path, nrows=2, size=(6.4, 6.4), sharex=True) as (fig, ax):
-        s = sol.model.sigma
         ax[0].plot(x, sol.model.h_static * 1e6, "k--", label="static")
         ax[0].plot(x, sol.h * 1e6, label="sliding")
         ax[0].set_ylabel("film h [um]")
@@ -58,10 +57,9 @@ def plot_stroke(path, sol, title: str):
         ax[1].plot(x, sol.model.p_static / 1e6, "k--", label="static contact")
         ax[1].plot(x, sol.p_contact / 1e6, label="contact")
         ax[1].plot(x, sol.p_fluid / 1e6, label="fluid (gauge)")
-        ax[1].set_xlabel("x [mm] (0 = sealed / inlet side)")
+        ax[1].set_xlabel("x [mm] (x = 0: sealed or inlet end)")
         ax[1].set_ylabel("pressure [MPa]")
         ax[1].legend()
-        del s
 
 
 def plot_sweep(path, sols: dict, label: str, title: str):

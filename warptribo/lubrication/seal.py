@@ -108,10 +108,30 @@ class SealModel:
                               surfaces=Surfaces(self.sigma, self.rough, self.flow_factor_policy),
                               sensitivities=True, initial=initial)
 
-    def solve(self, U: float, tol: float = 1e-7, max_iter: int = 60, initial=None) -> "SealSolution":
-        """Film, pressures, flow and friction at rod speed U [m/s] (sign: see module doc)."""
+    def solve(self, U: float, tol: float = 1e-7, max_iter: int = 60, initial=None,
+              continuation: int = 6) -> "SealSolution":
+        """Film, pressures, flow and friction at rod speed U [m/s] (sign: see module doc).
+
+        If Newton's method fails from the static film (typically at high speed, when the
+        film must lift far off the static one), the speed is halved up to
+        ``continuation`` times and the solution at the lower speed is used as the start;
+        the message of the last failure is raised if that does not help either."""
         if not np.isfinite(U) or U == 0:
             raise InputError(f"U: {U!r} m/s is out of range; allowed: finite and non-zero")
+        try:
+            return self._solve(U, tol, max_iter, initial)
+        except SimulationError as exc:
+            if continuation <= 0:
+                raise
+            try:
+                lower = self.solve(0.5 * U, tol, max_iter, initial, continuation - 1)
+                sol = self._solve(U, tol, max_iter, lower)
+            except SimulationError:
+                raise exc from None
+            sol.history.insert(0, f"speed continuation from {0.5 * U:g} m/s")
+            return sol
+
+    def _solve(self, U, tol, max_iter, initial) -> "SealSolution":
         I = self.influence
         h = self.h_static.copy() if initial is None else initial.h.copy()
         rey = self._reynolds(h, U, None if initial is None else initial.reynolds)
@@ -133,8 +153,9 @@ class SealModel:
                 dh = np.linalg.solve(J, -R)
             except np.linalg.LinAlgError as exc:
                 raise SimulationError(f"seal (U = {U:g} m/s): singular Newton matrix at iteration {it}") from exc
-            big = np.max(np.abs(dh)) / (2.0 * s)
-            t = 1.0 / big if big > 1.0 else 1.0          # at most 2 sigma per step
+            # limit the step to 2 sigma or half the current largest film, whichever is larger
+            big = np.max(np.abs(dh)) / max(2.0 * s, 0.5 * float(np.max(h)))
+            t = 1.0 / big if big > 1.0 else 1.0
             for _ in range(30):
                 h1 = h + t * dh
                 try:
