@@ -31,7 +31,7 @@ def _bed(**cfg):
 def bed_runs():
     out = {}
     for name, cfg in [("skin", {}), ("every_step", {"rebuild_every_step": True}),
-                      ("no_graph", {"use_graph": False}), ("skin_again", {})]:
+                      ("no_graph", {"use_graph": False}), ("skin_again", {}), ("slot_major", {"layout": "slot"})]:
         sim = _bed(**cfg)
         sim.run(6000)
         out[name] = (sim.positions(), sim.velocities(), sim.angular_velocities(), sim.rebuilds,
@@ -48,7 +48,7 @@ def test_verlet_skin_gives_the_trajectory_of_rebuilding_every_step(bed_runs):
 
 
 def test_same_inputs_give_bit_identical_outputs(bed_runs):
-    for other in ("skin_again", "no_graph"):
+    for other in ("skin_again", "no_graph", "slot_major"):   # slot_major: the CUDA memory layout
         for k in range(3):
             assert np.array_equal(bed_runs["skin"][k], bed_runs[other][k])
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from warptribo.contact.greenwood_williamson import gw_pressure
-from warptribo.errors import InputError
+from warptribo.errors import InputError, SimulationError
 from warptribo.lubrication import blok, elasticity
 from warptribo.lubrication.reynolds import Boundary, Surfaces, solve_reynolds
 from warptribo.lubrication.seal import SealModel, hertz_profile
@@ -120,3 +120,15 @@ def test_oring_from_files_matches_parametric(tmp_path):
     with pytest.raises(InputError, match="^influence_file"):
         run_scene("oring", "ci", out_dir=tmp_path / "c", quiet=True,
                   overrides={"n_nodes": "21", "elasticity": "file", "influence_file": str(tmp_path / "I.h5")})
+
+
+def test_high_speed_full_film_by_continuation():
+    # 3 m/s: the film must lift far off the static one and the Barus asymptote is hit on
+    # the way; without continuation Newton stops with a clear message, with it the
+    # balance converges (< 1e-7 sigma) and the fluid carries most of the load
+    m = oring_model()
+    with pytest.raises(SimulationError, match="U = 3 m/s"):
+        m.solve(3.0, continuation=0, max_iter=8)
+    s = m.solve(3.0)
+    ld = s.load_summary()
+    assert s.residual < 1e-7 and ld["fluid_N_m"] > 0.9 * (ld["fluid_N_m"] + ld["contact_N_m"])

@@ -39,6 +39,9 @@ class RunContext:
     writer: ResultsWriter
     quiet: bool = False
     options: dict = field(default_factory=dict)   # extra CLI options (resume, view, record, ...)
+    # objects with on_frame(frames, index): told each time a scene stores a frame (live viewer,
+    # recorder); they must return quickly and never change the simulation
+    observers: list = field(default_factory=list)
 
     def progress(self, total: float, desc: str | None = None, unit: str = "") -> Progress:
         return Progress(total, desc or self.scene.name, unit=unit, enabled=not self.quiet)
@@ -52,7 +55,8 @@ def default_out_dir(scene: str, preset: str) -> Path:
 
 
 def run_scene(name: str, preset: str | None = None, device: str = "cpu", out_dir=None,
-              overrides: dict | None = None, quiet: bool = False, options: dict | None = None) -> dict:
+              overrides: dict | None = None, quiet: bool = False, options: dict | None = None,
+              observers: list | None = None) -> dict:
     """Run a scene and return its summary (also written to ``out_dir/summary.json``).
 
     Raises :class:`InputError` for bad input (nothing is written) and
@@ -68,7 +72,7 @@ def run_scene(name: str, preset: str | None = None, device: str = "cpu", out_dir
     options = dict(options or {})
     resume = bool(options.get("resume"))
     writer = ResultsWriter(out_dir, mode="a" if resume else "w")
-    ctx = RunContext(scene, preset, device, out_dir, writer, quiet, options)
+    ctx = RunContext(scene, preset, device, out_dir, writer, quiet, options, list(observers or []))
     head = {"scene": scene.name, "preset": preset, "device": device,
             "warptribo_version": __version__, "physics": list(scene.physics)}
     writer.parameters({**as_dict(params), "scene": scene.name, "preset": preset, "device": device})

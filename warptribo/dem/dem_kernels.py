@@ -5,7 +5,9 @@ per step, far below the float32 spacing of positions near 0.3 m (3e-8 m), and
 resting overlaps of about 1 um would keep only ~1.5 digits in float32.
 
 Layout: per-particle arrays indexed by particle id; neighbour and wall-contact
-slots are flat arrays ``[i * max_slots + s]``. The neighbour list is full (each
+slots are flat arrays indexed ``i * ist + s * sst``: particle-major on the CPU
+(ist = slots, sst = 1: one thread walks its own memory), slot-major on CUDA
+(ist = 1, sst = N: neighbouring threads read neighbouring addresses). The neighbour list is full (each
 particle lists all partners, sorted by id); a pair's force is computed once, in the
 slot of its lower id, and each particle then gathers its forces in partner order
 (``gather_forces``). No float atomics touch the state: results are bit-identical run
@@ -59,11 +61,11 @@ def build_neighbors(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float
                     old_nbr: wp.array(dtype=wp.int32), old_count: wp.array(dtype=wp.int32),
                     old_hist: wp.array(dtype=wp.vec3d),
                     nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
-                    hist: wp.array(dtype=wp.vec3d), max_nbr: int,
+                    hist: wp.array(dtype=wp.vec3d), max_nbr: int, ist: int, sst: int,
                     x_ref: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
     i = wp.tid()
     x_ref[i] = x[i]
-    base = i * max_nbr
+    base = i * ist
     if active[i] == 0:
         count[i] = 0
         return
@@ -86,30 +88,30 @@ def build_neighbors(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float
                             cut = ri + radius[j] + skin
                             if wp.length_sq(x[j] - xi) < cut * cut:
                                 if n < max_nbr:
-                                    nbr[base + n] = j
+                                    nbr[base + n * sst] = j
                                     n += 1
                                 else:
                                     wp.atomic_max(err, 0, ERR_OVERFLOW_NBR)
     # insertion sort by partner id: the summation order is then independent of binning order
     for a in range(1, n):
-        key = nbr[base + a]
+        key = nbr[base + a * sst]
         b = a - 1
-        while b >= 0 and nbr[base + b] > key:
-            nbr[base + b + 1] = nbr[base + b]
+        while b >= 0 and nbr[base + b * sst] > key:
+            nbr[base + (b + 1) * sst] = nbr[base + b * sst]
             b -= 1
-        nbr[base + b + 1] = key
+        nbr[base + (b + 1) * sst] = key
     count[i] = n
     # carry the tangential history over from the old (sorted) list by a merge
     no = old_count[i]
     k = int(0)
     for a in range(n):
-        j = nbr[base + a]
-        while k < no and old_nbr[base + k] < j:
+        j = nbr[base + a * sst]
+        while k < no and old_nbr[base + k * sst] < j:
             k += 1
         h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-        if k < no and old_nbr[base + k] == j:
-            h = old_hist[base + k]
-        hist[base + a] = h
+        if k < no and old_nbr[base + k * sst] == j:
+            h = old_hist[base + k * sst]
+        hist[base + a * sst] = h
 
 
 @wp.func
@@ -151,9 +153,10 @@ def build_wall_candidates(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp
                           old_wc: wp.array(dtype=wp.int32), old_count: wp.array(dtype=wp.int32),
                           old_hist: wp.array(dtype=wp.vec3d),
                           wc: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
-                          hist: wp.array(dtype=wp.vec3d), max_wc: int, err: wp.array(dtype=wp.int32)):
+                          hist: wp.array(dtype=wp.vec3d), max_wc: int, ist: int, sst: int,
+                          err: wp.array(dtype=wp.int32)):
     i = wp.tid()
-    base = i * max_wc
+    base = i * ist
     if active[i] == 0:
         count[i] = 0
         return
@@ -164,7 +167,7 @@ def build_wall_candidates(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp
         c = closest_on_polygon(p, wall_v, w * 4, wall_nv[w], wall_n[w])
         if wp.length_sq(p - c) < cut * cut and wp.dot(p - c, wall_n[w]) > -skin:
             if n < max_wc:
-                wc[base + n] = w
+                wc[base + n * sst] = w
                 n += 1
             else:
                 wp.atomic_max(err, 0, ERR_OVERFLOW_WALL)
@@ -172,13 +175,13 @@ def build_wall_candidates(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp
     no = old_count[i]
     k = int(0)
     for a in range(n):
-        w = wc[base + a]
-        while k < no and old_wc[base + k] < w:
+        w = wc[base + a * sst]
+        while k < no and old_wc[base + k * sst] < w:
             k += 1
         h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-        if k < no and old_wc[base + k] == w:
-            h = old_hist[base + k]
-        hist[base + a] = h
+        if k < no and old_wc[base + k * sst] == w:
+            h = old_hist[base + k * sst]
+        hist[base + a * sst] = h
 
 
 @wp.func
@@ -216,20 +219,20 @@ def contact_force(n: wp.vec3d, overlap: wp.float64, v_rel: wp.vec3d, xi_old: wp.
 
 
 @wp.kernel
-def build_mirrors(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32), max_nbr: int,
+def build_mirrors(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32), ist: int, sst: int,
                   mirror: wp.array(dtype=wp.int32), err: wp.array(dtype=wp.int32)):
     """For each slot (i, s) with partner j < i: the slot of i in j's (sorted) list."""
     i = wp.tid()
-    base = i * max_nbr
+    base = i * ist
     for s in range(count[i]):
-        j = nbr[base + s]
+        j = nbr[base + s * sst]
         m = int(-1)
         if j < i:
             lo = int(0)
             hi = count[j] - 1
             while lo <= hi:
                 mid = (lo + hi) // 2
-                v = nbr[j * max_nbr + mid]
+                v = nbr[j * ist + mid * sst]
                 if v == i:
                     m = mid
                     lo = hi + 1
@@ -239,14 +242,14 @@ def build_mirrors(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32)
                     hi = mid - 1
             if m < 0:
                 wp.atomic_max(err, 0, ERR_OVERFLOW_NBR)   # j's list overflowed and lost i
-        mirror[base + s] = m
+        mirror[base + s * sst] = m
 
 
 @wp.kernel
 def pair_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
                 radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
                 nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
-                hist: wp.array(dtype=wp.vec3d), max_nbr: int,
+                hist: wp.array(dtype=wp.vec3d), ist: int, sst: int,
                 kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
                 gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
                 pf: wp.array(dtype=wp.vec3d), pti: wp.array(dtype=wp.vec3d), ptj: wp.array(dtype=wp.vec3d),
@@ -257,15 +260,15 @@ def pair_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.
     zero = wp.float64(0.0)
     half = wp.float64(0.5)
     zv = wp.vec3d(zero, zero, zero)
-    base = i * max_nbr
+    base = i * ist
     xi_ = x[i]
     ri = radius[i]
     live_i = active[i] != 0
     for s in range(count[i]):
-        j = nbr[base + s]
+        j = nbr[base + s * sst]
         if j < i:
             continue
-        k = base + s
+        k = base + s * sst
         d = x[j] - xi_
         rj = radius[j]
         rsum = ri + rj
@@ -299,7 +302,7 @@ def pair_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.
 
 @wp.kernel
 def gather_forces(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32), mirror: wp.array(dtype=wp.int32),
-                  max_nbr: int, active: wp.array(dtype=wp.int32),
+                  ist: int, sst: int, active: wp.array(dtype=wp.int32),
                   pf: wp.array(dtype=wp.vec3d), pti: wp.array(dtype=wp.vec3d), ptj: wp.array(dtype=wp.vec3d),
                   f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d)):
     """Sum the pair forces of particle i in partner order (deterministic): its own slots, and
@@ -308,17 +311,17 @@ def gather_forces(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32)
     zero = wp.float64(0.0)
     fi = wp.vec3d(zero, zero, zero)
     ti = wp.vec3d(zero, zero, zero)
-    base = i * max_nbr
+    base = i * ist
     if active[i] != 0:
         for s in range(count[i]):
-            j = nbr[base + s]
+            j = nbr[base + s * sst]
             if j < i:
-                k = j * max_nbr + mirror[base + s]
+                k = j * ist + mirror[base + s * sst] * sst
                 fi = fi - pf[k]
                 ti = ti + ptj[k]
             else:
-                fi = fi + pf[base + s]
-                ti = ti + pti[base + s]
+                fi = fi + pf[base + s * sst]
+                ti = ti + pti[base + s * sst]
     f[i] = fi
     t[i] = ti
 
@@ -331,7 +334,7 @@ def wall_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.
                 wall_on: wp.array(dtype=wp.int64), wall_off: wp.array(dtype=wp.int64),
                 step: wp.array(dtype=wp.int64),
                 wc: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
-                hist: wp.array(dtype=wp.vec3d), max_wc: int,
+                hist: wp.array(dtype=wp.vec3d), ist: int, sst: int,
                 kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
                 gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
                 cpoint: wp.array(dtype=wp.vec3d), cdist: wp.array(dtype=wp.float64),
@@ -345,7 +348,7 @@ def wall_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.
     i = wp.tid()
     zero = wp.float64(0.0)
     none = wp.float64(-1.0)
-    base = i * max_wc
+    base = i * ist
     nc = count[i]
     if active[i] == 0:
         return
@@ -354,37 +357,37 @@ def wall_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.
     now = step[0]
     # pass 1: candidate contact points (front side of the wall only, within the radius)
     for s in range(nc):
-        k = wc[base + s]
-        cdist[base + s] = none
+        k = wc[base + s * sst]
+        cdist[base + s * sst] = none
         if now >= wall_on[k] and now < wall_off[k]:
             c = closest_on_polygon(p, wall_v, k * 4, wall_nv[k], wall_n[k])
             dist = wp.length(p - c)
             if wp.dot(p - wall_v[k * 4], wall_n[k]) > zero and dist < r:
-                cpoint[base + s] = c
-                cdist[base + s] = dist
+                cpoint[base + s * sst] = c
+                cdist[base + s * sst] = dist
     # pass 2: one contact per plane (closest point of a union of coplanar polygons) and
     # no feature counted twice (shared edges and vertices give the same point)
     tol = wp.float64(1.0e-9) * r
     for s in range(nc):
         keep = int(0)
-        ds = cdist[base + s]
+        ds = cdist[base + s * sst]
         if ds >= zero:
             keep = int(1)
-            gs = wall_group[wc[base + s]]
+            gs = wall_group[wc[base + s * sst]]
             for s2 in range(nc):
-                d2 = cdist[base + s2]
+                d2 = cdist[base + s2 * sst]
                 if s2 != s and d2 >= zero:
-                    if wall_group[wc[base + s2]] == gs:
+                    if wall_group[wc[base + s2 * sst]] == gs:
                         if d2 < ds or (d2 == ds and s2 < s):
                             keep = int(0)
-                    elif s2 < s and wp.length(cpoint[base + s2] - cpoint[base + s]) < tol:
+                    elif s2 < s and wp.length(cpoint[base + s2 * sst] - cpoint[base + s * sst]) < tol:
                         keep = int(0)
         if keep == 0:
-            hist[base + s] = wp.vec3d(zero, zero, zero)
-            wf_n[base + s] = wp.vec3d(zero, zero, zero)
-            wf_t[base + s] = wp.vec3d(zero, zero, zero)
+            hist[base + s * sst] = wp.vec3d(zero, zero, zero)
+            wf_n[base + s * sst] = wp.vec3d(zero, zero, zero)
+            wf_t[base + s * sst] = wp.vec3d(zero, zero, zero)
             continue
-        c = cpoint[base + s]
+        c = cpoint[base + s * sst]
         arm = c - p
         overlap = r - ds
         if overlap > max_overlap_ratio * r:
@@ -394,12 +397,12 @@ def wall_forces(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.
         kn = kn_const
         if kn <= zero:
             kn = wp.float64(4.0 / 3.0) * e_eff * wp.sqrt(r)
-        fn, ft, xi_new = contact_force(n, overlap, v_rel, hist[base + s], kn, gamma_n, kt, gamma_t, mu, dt)
-        hist[base + s] = xi_new
+        fn, ft, xi_new = contact_force(n, overlap, v_rel, hist[base + s * sst], kn, gamma_n, kt, gamma_t, mu, dt)
+        hist[base + s * sst] = xi_new
         f[i] = f[i] + ft - n * fn
         t[i] = t[i] + wp.cross(arm, ft)
-        wf_n[base + s] = n * fn
-        wf_t[base + s] = -ft
+        wf_n[base + s * sst] = n * fn
+        wf_t[base + s * sst] = -ft
 
 
 @wp.kernel

@@ -217,6 +217,8 @@ class _Run:
         if self.frames is None:
             self.frames = FrameWriter(self.ctx.writer, self.sim, self.c)
         self.frames.write(s * self.p.dt_s, self.bands)
+        for ob in self.ctx.observers:
+            ob.on_frame(self.frames, self.frames.count - 1)
 
     # ---------------------------------------------------------------- checkpoints
     def save(self, path: Path) -> None:
@@ -239,8 +241,11 @@ class _Run:
 
     def load(self, path: Path) -> None:
         meta = json.loads(path.with_name("checkpoint.json").read_text())
-        if meta["params"] != json.loads(json.dumps(as_dict(self.p))):
-            diff = [k for k, v in as_dict(self.p).items() if json.loads(json.dumps(v)) != meta["params"].get(k)]
+        # everything but the wall-clock budget of a piece must match the checkpoint
+        now = {k: v for k, v in json.loads(json.dumps(as_dict(self.p))).items() if k != "stop_after_s"}
+        saved = {k: v for k, v in meta["params"].items() if k != "stop_after_s"}
+        if now != saved:
+            diff = sorted(k for k in set(now) | set(saved) if now.get(k) != saved.get(k))
             raise InputError(f"resume: parameters differ from the checkpoint's ({', '.join(diff)}); "
                              "resume with the same preset and --set values")
         z = np.load(path)

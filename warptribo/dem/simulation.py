@@ -39,6 +39,8 @@ class DemConfig:
                                     doc="largest expected impact speed, for the time-step guard")
     graph_chunk: int = param(100, lo=1, hi=100000, doc="steps per captured graph")
     rebuild_every_step: bool = param(False, doc="rebuild neighbour lists every step (for checks)")
+    layout: str = param("auto", choices=("auto", "particle", "slot"),
+                        doc="slot memory layout: auto = particle-major on the CPU, slot-major on CUDA")
     use_graph: bool = param(True, doc="replay chunks of steps as a captured graph (CUDA graph / CPU recording)")
     domain_lo: list[float] = param([], doc="cell-grid box corner (default: from walls and particles)")
     domain_hi: list[float] = param([])
@@ -143,8 +145,12 @@ class Simulation:
         self.err = wp.zeros(1, dtype=wp.int32, device=dev)
         self.started = False
 
-        # neighbour lists (A: current, B: scratch of a rebuild)
+        # neighbour lists (A: current, B: scratch of a rebuild); slot (i, s) of a list with m
+        # slots sits at i * ist + s * sst: particle-major on the CPU, slot-major on CUDA
         mn, mw = config.max_neighbors, config.max_wall_contacts
+        self.slot_major = config.layout == "slot" or (config.layout == "auto" and bool(self.device.is_cuda))
+        self.nb_stride = (1, n) if self.slot_major else (mn, 1)
+        self.wc_stride = (1, n) if self.slot_major else (mw, 1)
         self.nbr = wp.zeros(n * mn, dtype=wp.int32, device=dev)
         self.nbr_count = wp.zeros(n, dtype=wp.int32, device=dev)
         self.hist = wp.zeros(n * mn, dtype=v3, device=dev)
@@ -259,16 +265,16 @@ class Simulation:
             self.x, self.radius, self.active, self.grid_origin, self.grid_inv_cell, self.grid_dims,
             self.cell_count, self.cell_items, cfg.max_per_cell, self.skin,
             self.nbr, self.nbr_count, self.hist, self.nbr_b, self.nbr_count_b, self.hist_b,
-            cfg.max_neighbors, self.x_ref, self.err], device=dev)
+            cfg.max_neighbors, *self.nb_stride, self.x_ref, self.err], device=dev)
         wp.copy(self.nbr, self.nbr_b)
         wp.copy(self.nbr_count, self.nbr_count_b)
         wp.copy(self.hist, self.hist_b)
-        wp.launch(K.build_mirrors, n, inputs=[self.nbr, self.nbr_count, cfg.max_neighbors, self.mirror, self.err],
+        wp.launch(K.build_mirrors, n, inputs=[self.nbr, self.nbr_count, *self.nb_stride, self.mirror, self.err],
                   device=dev)
         wp.launch(K.build_wall_candidates, n, inputs=[
             self.x, self.radius, self.active, self.wall_v, self.wall_nv, self.wall_n, self.n_walls, self.skin,
             self.wc, self.wc_count, self.whist, self.wc_b, self.wc_count_b, self.whist_b,
-            cfg.max_wall_contacts, self.err], device=dev)
+            cfg.max_wall_contacts, *self.wc_stride, self.err], device=dev)
         wp.copy(self.wc, self.wc_b)
         wp.copy(self.wc_count, self.wc_count_b)
         wp.copy(self.whist, self.whist_b)
@@ -280,15 +286,15 @@ class Simulation:
         e_pp, e_pw = law.e_eff_pp, law.e_eff_pw
         wp.launch(K.pair_forces, n, inputs=[
             self.x, self.v, self.w, self.radius, self.active, self.nbr, self.nbr_count, self.hist,
-            cfg.max_neighbors, law.kn, e_pp, law.gamma_n, law.kt, law.gamma_t, law.mu_pp, cfg.dt,
+            *self.nb_stride, law.kn, e_pp, law.gamma_n, law.kt, law.gamma_t, law.mu_pp, cfg.dt,
             cfg.max_overlap_ratio, self.pf, self.pti, self.ptj, self.pp_fn, self.err], device=dev)
-        wp.launch(K.gather_forces, n, inputs=[self.nbr, self.nbr_count, self.mirror, cfg.max_neighbors, self.active,
+        wp.launch(K.gather_forces, n, inputs=[self.nbr, self.nbr_count, self.mirror, *self.nb_stride, self.active,
                                               self.pf, self.pti, self.ptj, self.f, self.t], device=dev)
         if self.n_walls:
             wp.launch(K.wall_forces, n, inputs=[
                 self.x, self.v, self.w, self.radius, self.active, self.wall_v, self.wall_nv, self.wall_n,
                 self.wall_group, self.wall_on, self.wall_off, self.step_ctr, self.wc, self.wc_count,
-                self.whist, cfg.max_wall_contacts, law.kn, e_pw, law.gamma_n, law.kt, law.gamma_t,
+                self.whist, *self.wc_stride, law.kn, e_pw, law.gamma_n, law.kt, law.gamma_t,
                 law.mu_pw, cfg.dt, cfg.max_overlap_ratio, self.cpoint, self.cdist, self.wf_n, self.wf_t,
                 self.f, self.t, self.err], device=dev)
 
@@ -406,13 +412,21 @@ class Simulation:
         mw = self.config.max_wall_contacts
         cnt = self.wc_count.numpy()
         slot = np.arange(mw)[None, :] < cnt[:, None]
-        fn = self.wf_n.numpy().reshape(self.n, mw, 3)
-        ft = self.wf_t.numpy().reshape(self.n, mw, 3)
+        fn = self._slots(self.wf_n, mw)
+        ft = self._slots(self.wf_t, mw)
         live = slot & (np.einsum("ijk,ijk->ij", fn, fn) > 0) & self.active_mask()[:, None]
         pi, si = np.nonzero(live)
-        return {"particle": pi, "wall": self.wc.numpy().reshape(self.n, mw)[pi, si],
-                "point": self.cpoint.numpy().reshape(self.n, mw, 3)[pi, si],
+        return {"particle": pi, "wall": self._slots(self.wc, mw)[pi, si],
+                "point": self._slots(self.cpoint, mw)[pi, si],
                 "normal_force": fn[pi, si], "friction_force": ft[pi, si]}
+
+    def _slots(self, arr, m: int) -> np.ndarray:
+        """A slot array as (N, m[, 3]) on the host, whatever the device layout."""
+        a = arr.numpy()
+        tail = a.shape[1:]
+        if self.slot_major:
+            return np.swapaxes(a.reshape((m, self.n) + tail), 0, 1)
+        return a.reshape((self.n, m) + tail)
 
     def wall_force_sums(self) -> tuple[np.ndarray, np.ndarray]:
         """Per wall: (normal force sum, friction force sum), vectors [N], force ON the wall."""
@@ -427,8 +441,8 @@ class Simulation:
         """Touching particle pairs (i < j) with their normal force magnitude [N]."""
         mn = self.config.max_neighbors
         cnt = self.nbr_count.numpy()
-        nb = self.nbr.numpy().reshape(self.n, mn)
-        fn = self.pp_fn.numpy().reshape(self.n, mn)
+        nb = self._slots(self.nbr, mn)
+        fn = self._slots(self.pp_fn, mn)
         slot = np.arange(mn)[None, :] < cnt[:, None]
         i, s = np.nonzero(slot & (fn > 0))
         j = nb[i, s]

@@ -14,6 +14,10 @@ Substitutes for the thesis' FE inputs (which we do not have):
   floored at ``static_floor_MPa``. Or a CSV 'x [m], p [Pa]' (``static_profile = 'file'``).
 * influence matrix: a plane-strain elastic layer of thickness ``layer_thickness_mm``
   bonded to a rigid base (the groove), or a half-space with datum, or an FE export.
+
+``shear_flow_sign``: Patir & Cheng's shear flow term for a rough seal at rest over a
+smooth moving rod is -sigma Phi_s ('physical', default); the thesis' eq. (4.22) reads
++phi_s ('plus', preset ``shear_plus``). Pressures in the summary are gauge.
 """
 
 from __future__ import annotations

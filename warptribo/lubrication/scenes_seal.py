@@ -56,10 +56,17 @@ def plot_stroke(path, sol, title: str):
         ax[0].legend()
         ax[1].plot(x, sol.model.p_static / 1e6, "k--", label="static contact")
         ax[1].plot(x, sol.p_contact / 1e6, label="contact")
-        ax[1].plot(x, sol.p_fluid / 1e6, label="fluid (gauge)")
+        small = np.max(np.abs(sol.p_fluid)) < 0.05 * max(np.max(sol.p_contact), 1e-300)
+        if small:   # fluid pressure orders below the contact pressure: own axis in kPa
+            tw = ax[1].twinx()
+            tw.plot(x, sol.p_fluid / 1e3, color="C1", label="fluid (gauge), right axis")
+            tw.set_ylabel("fluid pressure [kPa]", color="C1")
+            tw.legend(loc="upper right")
+        else:
+            ax[1].plot(x, sol.p_fluid / 1e6, label="fluid (gauge)")
         ax[1].set_xlabel("x [mm] (x = 0: sealed or inlet end)")
         ax[1].set_ylabel("pressure [MPa]")
-        ax[1].legend()
+        ax[1].legend(loc="upper left" if small else "best")
 
 
 def plot_sweep(path, sols: dict, label: str, title: str):

@@ -16,8 +16,10 @@ smooth and rigid), the seal modulus, an influence matrix ``I`` and the fluid.
    contact pressure) with p_f from the averaged Reynolds equation for this h. The
    equations are solved by Newton's method on h with the exact Jacobian
    ``1 - I (dp_f/dh + dp_c/dh)`` (dp_f/dh from the Reynolds solver's implicit
-   derivative) and a backtracking line search; the residual and the iteration count
-   are reported, and no convergence raises :class:`SimulationError`.
+   derivative), a step limit and a backtracking line search; when that fails from the
+   static film (high speed: the film must lift far off it) the speed is halved and the
+   lower-speed solution used as the start (continuation). The residual and iteration
+   count are reported; no convergence raises :class:`SimulationError`.
 3. Outputs: film, fluid and contact pressure, cavitated zones, flow per unit
    circumference, viscous friction (Patir-Cheng shear-stress factors) and asperity
    friction mu_c * int p_c dx.
@@ -118,8 +120,8 @@ class SealModel:
         the message of the last failure is raised if that does not help either."""
         if not np.isfinite(U) or U == 0:
             raise InputError(f"U: {U!r} m/s is out of range; allowed: finite and non-zero")
-        try:
-            return self._solve(U, tol, max_iter, initial)
+        try:   # with continuation available, give up early on a direct attempt that crawls
+            return self._solve(U, tol, max_iter if continuation <= 0 else min(max_iter, 20), initial)
         except SimulationError as exc:
             if continuation <= 0:
                 raise

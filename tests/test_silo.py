@@ -1,0 +1,108 @@
+"""Container scenes: force balance at rest, resume, Janssen saturation, flow pattern, Beverloo.
+
+The `ci` presets (a few hundred spheres) check the bookkeeping; the flow-pattern and
+discharge-rate checks run the `demo` geometry (as the scene files state, contacts are
+softened by 1e3 with e_n and t_t/t_n kept), shortened where noted.
+"""
+
+import json
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from warptribo.dem.containers import pyramidal_hopper, strip_area
+from warptribo.errors import InputError
+from warptribo.runner import run_scene
+
+
+@pytest.fixture(scope="module", params=["hopper", "silo_hopper", "flat_silo"])
+def ci_run(request, tmp_path_factory):
+    out = tmp_path_factory.mktemp(request.param)
+    return request.param, out, run_scene(request.param, "ci", "cpu", out, quiet=True)
+
+
+def test_force_balance_closes_at_rest(ci_run):
+    name, _, s = ci_run
+    assert s["kinetic_energy_at_open_J"] < 1e-6 * s["total_weight_N"] * 6e-3       # at rest
+    # bottom + normal z-parts of inclined walls + friction z-parts = G (REFERENCE §1), within 1 %
+    assert s["force_balance_closure_at_rest"] == pytest.approx(1.0, abs=0.01)
+    # the share from the balance and the direct sum of friction z-components agree within 1 % of G
+    assert abs(s["friction_share_at_rest"] - s["friction_share_direct_at_rest"]) < 0.01
+    assert 0.0 < s["friction_share_direct_at_rest"] < 0.5
+    assert set(s["wall_normal_force_sums_N"]) >= {"outlet"}
+
+
+def test_ci_run_writes_series_frames_and_plots(ci_run):
+    name, out, s = ci_run
+    for png in ("kinetic_energy", "discharged_mass", "wall_pressure", "flow_pattern"):
+        assert (out / f"{png}.png").stat().st_size > 5000, png
+    with h5py.File(out / "results.h5") as h5:
+        diag = h5["series/diagnostics"]
+        cols = json.loads(diag.attrs["columns"])
+        assert "ke_trans_J" in cols and "outlet_Nz" in cols
+        n = h5["frames/positions"].shape
+        assert n[1] == s["n_particles"] and n[0] >= 10 and h5["frames/positions"].dtype == np.float32
+        assert h5["frames/pp_offsets"].shape[0] == n[0] + 1
+
+
+def test_resume_from_checkpoint_is_bit_identical(tmp_path):
+    full = tmp_path / "full"
+    run_scene("hopper", "ci", "cpu", full, quiet=True)
+    part = tmp_path / "part"
+    s1 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True)
+    assert s1["complete"] is False and s1["steps_done"] < s1["steps"]
+    s2 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
+    while not s2["complete"]:                                   # cut into many pieces
+        s2 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
+    assert s2["resumed"] is True
+    with h5py.File(full / "results.h5") as a, h5py.File(part / "results.h5") as b:
+        assert np.array_equal(a["series/diagnostics"][...], b["series/diagnostics"][...])
+        assert np.array_equal(a["frames/positions"][...], b["frames/positions"][...])
+        assert np.array_equal(a["frames/pp_pairs"][...], b["frames/pp_pairs"][...])
+
+
+def test_resume_with_other_parameters_is_refused(tmp_path):
+    out = tmp_path / "r"
+    run_scene("hopper", "ci", "cpu", out, {"stop_after_s": "1e-9"}, quiet=True)
+    with pytest.raises(InputError, match="resume: parameters differ"):
+        run_scene("hopper", "ci", "cpu", out, {"stop_after_s": "1e-9", "mu_pw": "0.5"}, quiet=True,
+                  options={"resume": True})
+
+
+def test_slender_silo_wall_pressure_saturates_with_depth(tmp_path):
+    """Janssen trend: the static wall-pressure gradient near the bottom is well below the
+    gradient near the free surface (hydrostatic pressure would keep it constant)."""
+    s = run_scene("slender_silo", "ci", "cpu", tmp_path / "s", quiet=True)
+    with h5py.File(tmp_path / "s" / "results.h5") as h5:
+        z, p = h5["arrays/pressure/rest_vertical_4d"][...].T
+    top = s["fill_height_m"]
+    d = 6e-3
+    sel = (p > 0) & (z > 2 * d) & (z < top - 2 * d)
+    z, p = z[sel], p[sel]
+    span = z.max() - z.min()
+    lower = z < z.min() + span / 3
+    upper = z > z.max() - span / 3
+    g_bottom = -np.polyfit(z[lower], p[lower], 1)[0]
+    g_top = -np.polyfit(z[upper], p[upper], 1)[0]
+    assert g_top > 0
+    assert g_bottom < 0.6 * g_top
+
+
+def test_strip_area_of_an_inclined_wall_is_the_trapezoid():
+    d = 6e-3
+    c = pyramidal_hopper(d, 8.0, 20.0, 75.0)
+    w = c.wall("hopper_x_lo")
+    t = math.tan(math.radians(20.0))
+    z0, z1 = 0.05, 0.062
+    width = lambda z: 8 * d + 2 * z * t                           # noqa: E731
+    expected = 0.5 * (width(z0) + width(z1)) * (z1 - z0) / math.cos(math.radians(20.0))
+    assert strip_area(w, z0, z1) == pytest.approx(expected, rel=1e-12)
+
+
+def test_too_many_particles_is_a_clear_input_error(tmp_path):
+    with pytest.raises(InputError, match="n_particles"):
+        run_scene("hopper", "ci", "cpu", tmp_path / "x", {"n_particles": "10000000"}, quiet=True)
+    with pytest.raises(InputError, match="t_end_s"):
+        run_scene("hopper", "ci", "cpu", tmp_path / "x", {"t_end_s": "0.1"}, quiet=True)

@@ -1,0 +1,557 @@
+"""Time-marching viscoelastic sliding contact of a rigid periodic profile on rubber.
+
+Model (plane strain, 1-D profile, periodic with period ``L`` in the sliding direction x):
+
+* A rigid indenter with height profile ``h(xi)`` (heights grow towards the rubber, so the
+  crests are the highest points) slides over a linear viscoelastic half-space. Its position
+  is ``s(t)`` (:class:`Motion`); in the frame of the rubber the indenter occupies
+  ``h(x - s(t))``, obtained from the samples of one period by an exact Fourier phase shift.
+* Contact conditions on the surface normal displacement ``u`` (into the rubber, mean zero),
+  the pressure ``p`` and the rigid approach ``D`` of the highest crest below the mean level
+  of the deformed rubber surface::
+
+      g = u - (h(x - s) - h_max + D) >= 0,   p >= 0,   p g = 0,
+
+  with either the mean pressure ``mean(p)`` prescribed (``D`` is then an output) or ``D``.
+* Rubber: for Fourier mode ``k`` the elastic half-space compliance is ``u_k = 2/(|k| E*) p_k``
+  (E* = E/(1 - nu^2), Johnson, Contact Mechanics, ch. 2). With a Prony material and a constant
+  Poisson ratio the pressure of mode ``k`` is the hereditary integral of the "strain"
+  ``eps_k = |k| u_k / 2`` with the plane-strain relaxation modulus
+  ``E*(t) = E*_inf + sum_i E*_i exp(-t/tau_i)``: ``p_k = E*_inf eps_k + sum_i sigma_ik`` with
+  ``d sigma_ik/dt + sigma_ik/tau_i = E*_i d eps_k/dt``.
+* Time integration (exponential integrator): over a step ``dt`` with ``eps`` linear in time
+  the arm equation is solved exactly::
+
+      sigma_i(n+1) = a_i sigma_i(n) + E*_i g_i (eps(n+1) - eps(n)),
+      a_i = exp(-dt/tau_i),  g_i = (tau_i/dt)(1 - a_i),
+
+  so ``p_k(n+1) = E_eff eps_k(n+1) + H_k`` with ``E_eff = E*_inf + sum_i E*_i g_i`` and a
+  history ``H_k`` known from step n. Each step is therefore an elastic contact problem with
+  modulus ``E_eff`` and a known history displacement ``-2 H_k/(|k| E_eff)``; it is solved by the
+  Polonsky–Keer constrained conjugate gradient (Wear 231, 1999), each iteration an FFT pair
+  on the host and point-wise Warp kernels. The scheme is unconditionally stable and second
+  order in ``dt`` for smooth strain histories (the piecewise-linear strain interpolation is
+  the trapezoidal-type error), tested in ``tests/test_sliding_time.py``.
+* Start: the indenter has rested at ``s(0)`` long enough for the rubber to relax fully
+  (elastic contact with the relaxed modulus, all arm stresses zero); then sliding starts.
+
+Outputs per step (:class:`StepResult`): mean pressure, approach ``D``, hysteresis friction
+``mu_h = -sign(v) sum p h'(x - s) / sum p`` (the horizontal component of the pressure acting
+on the inclined indenter surface over the normal force), total friction with an interface
+Coulomb coefficient ``mu_i`` resolved on the inclined surface,
+``mu = (mu_h + mu_i) / (1 - mu_i mu_h)`` (the tangential traction is assumed not to change
+the normal displacement: exact for nu = 0.5, Goodman's approximation otherwise), contact
+fraction, the power of the hysteresis friction ``-F_x v`` and the power dissipated in the
+dashpots ``sum_k w_k c_k sum_i |sigma_ik|^2 / (E*_i tau_i)`` computed from the internal
+variables (equal in steady state; per unit nominal area).
+
+SI units throughout.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import fft as sfft
+
+from ..errors import InputError, SimulationError
+from ..materials import PronyModel
+from ..params import param, validate
+from ..warp_util import resolve_device, warp
+
+
+# --------------------------------------------------------------------------------------
+# motion and options
+# --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Motion:
+    """Prescribed sliding: ``constant`` speed, ``ramp`` from rest to ``speed`` in
+    ``ramp_time`` (then constant), or ``reciprocating`` s(t) = A sin(v t / A), v_max = speed."""
+
+    kind: str = param("constant", choices=("constant", "ramp", "reciprocating"))
+    speed: float = param(1e-3, units="m/s", doc="constant speed, final speed, or peak speed")
+    ramp_time: float = param(0.0, lo=0.0, units="s")
+    amplitude: float = param(0.0, lo=0.0, units="m", doc="stroke amplitude (reciprocating)")
+
+    def __post_init__(self):
+        validate(self)
+        if self.kind == "ramp" and self.ramp_time <= 0:
+            raise InputError("ramp_time: must be > 0 for a ramp")
+        if self.kind == "reciprocating" and (self.amplitude <= 0 or self.speed <= 0):
+            raise InputError("amplitude: reciprocating motion needs amplitude > 0 and speed > 0")
+
+    def position(self, t: float) -> float:
+        v = self.speed
+        if self.kind == "constant":
+            return v * t
+        if self.kind == "ramp":
+            tr = self.ramp_time
+            return v * t * t / (2 * tr) if t < tr else v * (t - tr / 2)
+        A = self.amplitude
+        return A * math.sin(v * t / A)
+
+    def velocity(self, t: float) -> float:
+        v = self.speed
+        if self.kind == "constant":
+            return v
+        if self.kind == "ramp":
+            return v * min(t / self.ramp_time, 1.0)
+        return v * math.cos(v * t / self.amplitude)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Numerical options of the per-step contact solve."""
+
+    tol: float = param(1e-10, lo=0.0, lo_open=True, hi=1e-2,
+                       doc="relative pressure change at which the CG stops")
+    max_iter: int = param(2000, lo=1, doc="CG iterations allowed per step")
+    gap_tol: float = param(1e-6, lo=0.0, lo_open=True,
+                           doc="allowed gap residual relative to the profile height range")
+
+    def __post_init__(self):
+        validate(self)
+
+
+@dataclass
+class StepResult:
+    t: float
+    s: float
+    v: float
+    p_mean: float
+    penetration: float
+    mu_hysteresis: float
+    mu_total: float
+    contact_fraction: float
+    power_friction: float       # -F_x v of the hysteresis friction, W/m^2 of nominal area
+    power_dissipated: float     # dashpot dissipation from the internal variables, W/m^2
+    iterations: int
+    residual: float
+
+    COLUMNS = ("t_s", "s_m", "v_m_s", "p_mean_Pa", "penetration_m", "mu_hysteresis", "mu_total",
+               "contact_fraction", "power_friction_W_m2", "power_dissipated_W_m2", "cg_iterations",
+               "residual")
+
+    def row(self) -> list[float]:
+        return [self.t, self.s, self.v, self.p_mean, self.penetration, self.mu_hysteresis, self.mu_total,
+                self.contact_fraction, self.power_friction, self.power_dissipated, float(self.iterations),
+                self.residual]
+
+
+def check_material(material: PronyModel, field_name: str = "material") -> None:
+    if not isinstance(material, PronyModel):
+        raise InputError(f"{field_name}: expected a PronyModel, got {type(material).__name__}")
+    if material.E_inf <= 0:
+        raise InputError(f"{field_name}: the relaxed modulus E_inf must be > 0 (a viscoelastic solid); "
+                         f"got {material.E_inf:g} Pa")
+
+
+def check_profile(heights, length: float):
+    h = np.asarray(heights, dtype=float).reshape(-1)
+    if h.size < 8 or h.size % 2:
+        raise InputError(f"heights: need an even number of points >= 8, got {h.size}")
+    if not np.all(np.isfinite(h)):
+        raise InputError("heights: contain NaN or infinite values")
+    if not (math.isfinite(length) and length > 0):
+        raise InputError(f"length: must be finite and > 0, got {length!r}")
+    if np.ptp(h) <= 0:
+        raise InputError("heights: the profile is flat; a flat indenter gives uniform pressure and no hysteresis")
+    return h
+
+
+def wavenumbers(n: int, length: float) -> np.ndarray:
+    """Angular wavenumbers of the rfft modes 0..n/2 of a period ``length``."""
+    return 2 * np.pi * np.arange(n // 2 + 1) / length
+
+
+def mode_weights(n: int) -> np.ndarray:
+    """Parseval weights: mean(a b) = sum_m w_m Re(conj(A_m) B_m) / n^2 for rfft amplitudes."""
+    w = np.full(n // 2 + 1, 2.0)
+    w[0] = 1.0
+    w[-1] = 1.0
+    return w
+
+
+# --------------------------------------------------------------------------------------
+# the solver
+# --------------------------------------------------------------------------------------
+
+class SlidingContact:
+    """Time-marching solver (see the module docstring).
+
+    ``heights``: ``N`` samples of one period of the indenter profile at ``x_j = j L / N`` [m];
+    ``length``: the period ``L`` [m]; ``material``: a :class:`PronyModel` (already at the
+    temperature wanted); ``poisson``: constant Poisson ratio; exactly one of ``pressure``
+    (mean pressure, Pa) and ``penetration`` (approach D, m); ``dt``: time step [s];
+    ``interface_mu``: interface Coulomb coefficient; ``device``: Warp device name.
+    """
+
+    def __init__(self, material: PronyModel, heights, length: float, *, dt: float,
+                 motion: Motion | None = None, poisson: float = 0.5, pressure: float | None = None,
+                 penetration: float | None = None, interface_mu: float = 0.0,
+                 options: SolverOptions | None = None, device: str = "cpu"):
+        check_material(material)
+        self.h = check_profile(heights, length)
+        self.L = float(length)
+        if not (-1.0 < poisson <= 0.5):
+            raise InputError(f"poisson: {poisson!r} is out of range; allowed: > -1 and <= 0.5")
+        if (pressure is None) == (penetration is None):
+            raise InputError("pressure: give exactly one of pressure (mean pressure) and penetration")
+        if pressure is not None and not (math.isfinite(pressure) and pressure > 0):
+            raise InputError(f"pressure: {pressure!r} Pa is out of range; allowed: > 0")
+        if penetration is not None and not math.isfinite(penetration):
+            raise InputError(f"penetration: must be finite, got {penetration!r}")
+        if not (math.isfinite(dt) and dt > 0):
+            raise InputError(f"dt: {dt!r} s is out of range; allowed: > 0")
+        if not (math.isfinite(interface_mu) and 0 <= interface_mu < 10):
+            raise InputError(f"interface_mu: {interface_mu!r} is out of range; allowed: >= 0 and < 10")
+        self.material = material
+        self.nu = float(poisson)
+        self.motion = motion or Motion()
+        self.options = options or SolverOptions()
+        self.dt = float(dt)
+        self.mu_i = float(interface_mu)
+        self.control = "pressure" if pressure is not None else "penetration"
+        self.p_target = float(pressure) if pressure is not None else None
+        self.D_target = float(penetration) if penetration is not None else None
+        self.device_name = device
+        self.wp = warp()
+        self.device = resolve_device(device)
+        self._build()
+
+    # -- set-up ---------------------------------------------------------------------
+    def _build(self):
+        wp, dev = self.wp, self.device
+        n = self.h.size
+        self.n = n
+        self.nm = n // 2 + 1
+        self.k = wavenumbers(n, self.L)
+        c = np.zeros(self.nm)
+        c[1:] = 2.0 / self.k[1:]
+        self.c = c                                   # compliance per unit modulus
+        self.hmax = float(self.h.max())
+        self.hrange = float(np.ptp(self.h))
+        self.hhat = sfft.rfft(self.h)
+        s = 1.0 / (1.0 - self.nu ** 2)
+        self.Einf = self.material.E_inf * s
+        self.Ei = np.asarray(self.material.E, dtype=float) * s
+        self.tau = np.asarray(self.material.tau, dtype=float)
+        keep = self.Ei > 0
+        self.Ei, self.tau = self.Ei[keep], self.tau[keep]
+        x = self.dt / self.tau
+        self.arm_a = np.exp(-x)
+        self.arm_g = -np.expm1(-x) / x
+        self.Eeff = self.Einf + float(np.sum(self.Ei * self.arm_g))
+        self.nt = int(self.Ei.size)
+        f64 = wp.float64
+        z = lambda m: wp.zeros(m, dtype=f64, device=dev)  # noqa: E731
+        # per point
+        self.p, self.g, self.t, self.u, self.g0, self.p_old, self.r, self.slope = (z(n) for _ in range(8))
+        self.sums = z(16)
+        self.forces = z(4)
+        # per mode
+        nt = max(self.nt, 1)
+        self.sig_re, self.sig_im = z(self.nm * nt), z(self.nm * nt)
+        self.eo_re, self.eo_im, self.en_re, self.en_im = (z(self.nm) for _ in range(4))
+        self.H_re, self.H_im, self.diss = z(self.nm), z(self.nm), z(self.nm)
+        arr = lambda a: wp.array(np.ascontiguousarray(a, dtype=float), dtype=f64, device=dev)  # noqa: E731
+        self.arm_E = arr(self.Ei if self.nt else [0.0])
+        self.arm_a_w = arr(self.arm_a if self.nt else [0.0])
+        self.arm_g_w = arr(self.arm_g if self.nt else [0.0])
+        self.arm_eta = arr(self.Ei * self.tau if self.nt else [1.0])
+        self.wm = mode_weights(n)
+        self.time = 0.0
+        self.steps = 0
+        self.iterations_total = 0
+        self._G_old = 0.0
+        self.cpu = self.device.is_cpu
+
+    # host <-> device helpers (zero copy on the CPU)
+    def _host(self, a):
+        return a.numpy()
+
+    def _put(self, a, values):
+        if self.cpu:
+            a.numpy()[:] = values
+        else:
+            a.assign(np.ascontiguousarray(values, dtype=float))
+
+    def _apply(self, src, dst, spec):
+        """dst = irfft(spec * rfft(src)) (the FFT-diagonal operator; FFT on the host)."""
+        v = sfft.irfft(spec * sfft.rfft(self._host(src)), n=self.n)
+        self._put(dst, v)
+
+    def shifted_profile(self, s: float):
+        """(h(x - s), h'(x - s)) on the grid, by an exact Fourier phase shift."""
+        ph = self.hhat * np.exp(-1j * self.k * s)
+        return sfft.irfft(ph, n=self.n), sfft.irfft(1j * self.k * ph, n=self.n)
+
+    # -- the constrained contact solve (Polonsky–Keer CG) --------------------------------
+    def _solve_contact(self, spec: np.ndarray, g0: np.ndarray, p_mean: float | None):
+        """Solve g = C p + g0 - D >= 0, p >= 0, p g = 0 with C = irfft(spec * rfft(.)).
+
+        ``p_mean`` given: load control (D is the multiplier, returned); None: g0 already
+        contains -D. Works in place on ``self.p`` (warm start). Returns (D, iterations, residual).
+        """
+        wp, dev, n, K = self.wp, self.device, self.n, None
+        from . import sliding_kernels as K
+        opt = self.options
+        self._put(self.g0, g0)
+        sums = self.sums
+        S = None
+        load = p_mean is not None
+        P = p_mean * n if load else None
+        p_h = self._host(self.p)
+        if load and p_h.sum() <= 0:
+            self._put(self.p, np.full(n, p_mean))
+        if not load and p_h.sum() <= 0:
+            gg = -np.asarray(g0)
+            if gg.max() <= 0:       # no contact at all
+                self._put(self.p, np.zeros(n))
+                return 0.0, 0, 0.0
+            self._put(self.p, np.maximum(gg, 0.0) * self.Eeff * self.k[1])
+        delta = 0.0
+        G_old = 1.0
+        shift = 0.0
+        it = 0
+        converged = False
+        for it in range(1, opt.max_iter + 1):
+            sums.zero_()
+            self._apply(self.p, self.u, spec)
+            wp.launch(K.pk_gap, dim=n, inputs=[self.u, self.g0, self.p, self.g, sums], device=dev)
+            S = self._host(sums)
+            nc = S[K.S_NC]
+            shift = S[K.S_GSUM] / nc if (load and nc > 0) else 0.0
+            wp.launch(K.pk_shift, dim=n, inputs=[self.g, self.p, wp.float64(shift), sums], device=dev)
+            S = self._host(sums)
+            G = S[K.S_GG]
+            beta = delta * G / G_old if G_old > 0 else 0.0
+            G_old = G
+            wp.launch(K.pk_direction, dim=n, inputs=[self.g, self.p, wp.float64(beta), self.t], device=dev)
+            self._apply(self.t, self.r, spec)
+            wp.launch(K.pk_dots, dim=n, inputs=[self.r, self.t, self.g, self.p, sums], device=dev)
+            S = self._host(sums)
+            rbar = S[K.S_RSUM] / nc if (load and nc > 0) else 0.0
+            denom = S[K.S_RT] - rbar * S[K.S_TSUM]
+            if G == 0.0 or denom <= 0.0:
+                tau = 0.0
+            else:
+                tau = S[K.S_GT] / denom
+            wp.launch(K.pk_step, dim=n, inputs=[self.p, self.t, self.g, wp.float64(tau), self.p_old, sums],
+                      device=dev)
+            S = self._host(sums)
+            n_ol = S[K.S_NOL]
+            delta = 0.0 if n_ol > 0 else 1.0
+            psum = S[K.S_PSUM]
+            if load:
+                if psum <= 0:
+                    raise SimulationError("contact solve: the pressure vanished everywhere under load control")
+                scale = P / psum
+            else:
+                scale = 1.0
+            wp.launch(K.pk_scale, dim=n, inputs=[self.p, self.p_old, wp.float64(scale), sums], device=dev)
+            S = self._host(sums)
+            if S[K.S_PSUM2] <= 0:                         # penetration control, contact lost
+                if np.all(self._host(self.g) >= 0):
+                    converged = True
+                    break
+                continue
+            err = S[K.S_DP] / S[K.S_PSUM2]
+            if not np.isfinite(err):
+                raise SimulationError(f"contact solve: non-finite pressure change at iteration {it}")
+            if err < opt.tol and n_ol == 0:
+                converged = True
+                break
+        # final residual with the final pressure
+        p = self._host(self.p)
+        u = sfft.irfft(spec * sfft.rfft(p), n=n) + np.asarray(g0)
+        on = p > 0
+        D = float(u[on].mean()) if (load and on.any()) else 0.0
+        gap = u - D
+        res_on = float(np.abs(gap[on]).max()) if on.any() else 0.0
+        res_off = float(max(0.0, -gap[~on].min())) if (~on).any() else 0.0
+        residual = max(res_on, res_off) / self.hrange
+        if not converged or residual > opt.gap_tol:
+            raise SimulationError(
+                f"contact solve did not converge at step {self.steps + 1} (t = {self.time:.4g} s): "
+                f"{it} iterations, relative gap residual {residual:.3g} (allowed {opt.gap_tol:g}); "
+                f"raise max_iter or refine the grid/time step")
+        return D, it, residual
+
+    # -- stepping -------------------------------------------------------------------
+    def _eps_from(self, P: np.ndarray, H: np.ndarray, E: float) -> np.ndarray:
+        eps = (P - H) / E
+        eps[0] = 0.0
+        return eps
+
+    def _target(self, s: float):
+        hs, slope = self.shifted_profile(s)
+        f = hs - self.hmax
+        return f, slope
+
+    def start(self) -> StepResult:
+        """Relaxed elastic contact at s(0) (long dwell before sliding); arm stresses zero."""
+        wp = self.wp
+        from . import sliding_kernels as K
+        self.time = 0.0
+        self.steps = 0
+        s0 = self.motion.position(0.0)
+        f, slope = self._target(s0)
+        spec = self.c / self.Einf
+        g0 = -f if self.control == "pressure" else -f - self.D_target
+        D, it, res = self._solve_contact(spec, g0, self.p_target)
+        if self.control == "penetration":
+            D = self.D_target
+        P = sfft.rfft(self._host(self.p))
+        eps = self._eps_from(P, np.zeros_like(P), self.Einf)
+        for a in (self.sig_re, self.sig_im):
+            a.zero_()
+        self._put(self.eo_re, eps.real); self._put(self.eo_im, eps.imag)
+        self._put(self.en_re, eps.real); self._put(self.en_im, eps.imag)
+        if self.nt:
+            wp.launch(K.advance_arms, dim=self.nm,
+                      inputs=[self.sig_re, self.sig_im, self.eo_re, self.eo_im, self.en_re, self.en_im,
+                              self.arm_E, self.arm_a_w, self.arm_g_w, self.arm_eta, self.nt,
+                              self.H_re, self.H_im, self.diss], device=self.device)
+        self.iterations_total += it
+        return self._result(s0, self.motion.velocity(0.0), slope, D, it, res)
+
+    def step(self) -> StepResult:
+        """Advance one time step."""
+        wp = self.wp
+        from . import sliding_kernels as K
+        t1 = self.time + self.dt
+        s1 = self.motion.position(t1)
+        f, slope = self._target(s1)
+        H = self._host(self.H_re) + 1j * self._host(self.H_im)
+        spec = self.c / self.Eeff
+        uh = sfft.irfft(-spec * H, n=self.n)
+        g0 = uh - f if self.control == "pressure" else uh - f - self.D_target
+        D, it, res = self._solve_contact(spec, g0, self.p_target)
+        if self.control == "penetration":
+            D = self.D_target
+        P = sfft.rfft(self._host(self.p))
+        eps = self._eps_from(P, H, self.Eeff)
+        self._put(self.en_re, eps.real); self._put(self.en_im, eps.imag)
+        if self.nt:
+            wp.launch(K.advance_arms, dim=self.nm,
+                      inputs=[self.sig_re, self.sig_im, self.eo_re, self.eo_im, self.en_re, self.en_im,
+                              self.arm_E, self.arm_a_w, self.arm_g_w, self.arm_eta, self.nt,
+                              self.H_re, self.H_im, self.diss], device=self.device)
+        self.eo_re, self.en_re = self.en_re, self.eo_re
+        self.eo_im, self.en_im = self.en_im, self.eo_im
+        self.time = t1
+        self.steps += 1
+        self.iterations_total += it
+        return self._result(s1, self.motion.velocity(t1), slope, D, it, res)
+
+    def _result(self, s, v, slope, D, it, res) -> StepResult:
+        wp = self.wp
+        from . import sliding_kernels as K
+        self._put(self.slope, slope)
+        self.forces.zero_()
+        wp.launch(K.surface_forces, dim=self.n, inputs=[self.p, self.slope, self.forces], device=self.device)
+        F = self._host(self.forces)
+        psum, psl, nc = float(F[0]), float(F[1]), float(F[2])
+        n = self.n
+        sgn = 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
+        mu_h = -sgn * psl / psum if psum > 0 else 0.0
+        mi = self.mu_i * abs(sgn)
+        mu_t = (mu_h + mi) / (1.0 - mi * mu_h) if psum > 0 else 0.0
+        p_mean = psum / n
+        power_f = -psl / n * v
+        diss = float(np.sum(self.wm * self.c * self._host(self.diss))) / n ** 2 if self.nt else 0.0
+        return StepResult(self.time, s, v, p_mean, D, mu_h, mu_t, nc / n, power_f, diss, it, res)
+
+    def pressure(self) -> np.ndarray:
+        """Current pressure on the rubber grid x_j = j L / N [Pa]."""
+        return np.array(self._host(self.p))
+
+    def displacement(self) -> np.ndarray:
+        """Current surface displacement (mean zero) on the rubber grid [m]."""
+        eps = self._host(self.eo_re) + 1j * self._host(self.eo_im)   # latest strain (swapped in)
+        return sfft.irfft(self.c * eps, n=self.n)
+
+
+# --------------------------------------------------------------------------------------
+# running to steady state
+# --------------------------------------------------------------------------------------
+
+@dataclass
+class SlidingRun:
+    """Result of :func:`run_to_steady`: per-step rows, per-period means, snapshots."""
+
+    steps: list
+    period_means: list            # dicts of period-averaged outputs
+    steady: dict                  # the last period's means
+    steady_state_reached: bool
+    periods: int
+    snapshots: list = field(default_factory=list)   # (t, s, pressure array)
+    wall_time_s: float = 0.0
+    iterations_total: int = 0
+
+
+def _period_mean(rows: list[StepResult]) -> dict:
+    """Trapezoidal time average over one period of rows (first and last at period ends)."""
+    out = {}
+    for name in ("p_mean", "penetration", "mu_hysteresis", "mu_total", "contact_fraction",
+                 "power_friction", "power_dissipated"):
+        y = np.array([getattr(r, name) for r in rows])
+        out[name] = float(0.5 * (y[0] + y[-1]) + y[1:-1].sum()) / (len(rows) - 1)
+    # friction as the ratio of the mean forces (what a force-averaging FE post-processor reports)
+    fx = np.array([r.mu_hysteresis * r.p_mean for r in rows])
+    pz = np.array([r.p_mean for r in rows])
+    trap = lambda y: 0.5 * (y[0] + y[-1]) + y[1:-1].sum()  # noqa: E731
+    out["mu_hysteresis_force_ratio"] = float(trap(fx) / trap(pz))
+    out["cg_iterations"] = float(np.mean([r.iterations for r in rows]))
+    out["residual_max"] = float(max(r.residual for r in rows))
+    return out
+
+
+def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 2, max_periods: int = 20,
+                  steady_tol: float = 1e-3, on_step=None, snapshots_per_period: int = 0,
+                  max_wall_s: float | None = None) -> SlidingRun:
+    """Slide at constant speed period by period until the period-averaged hysteresis
+    friction changes by less than ``steady_tol`` (relative, or absolute 1e-7) between two
+    successive periods (at least ``min_periods``). The period is ``L / |v|`` and ``sc.dt``
+    must equal it divided by ``steps_per_period``. Returns a :class:`SlidingRun`;
+    ``steady_state_reached`` is False when ``max_periods`` (or ``max_wall_s``) ran out."""
+    if sc.motion.kind != "constant":
+        raise InputError("motion: run_to_steady needs constant-speed motion")
+    T = sc.L / abs(sc.motion.speed)
+    if abs(sc.dt * steps_per_period / T - 1) > 1e-9:
+        raise InputError(f"dt: must be the period {T:g} s / steps_per_period ({steps_per_period})")
+    t0 = time.perf_counter()
+    first = sc.start()
+    rows = [first]
+    if on_step:
+        on_step(first)
+    means = []
+    snaps = []
+    reached = False
+    every = max(1, steps_per_period // snapshots_per_period) if snapshots_per_period else 0
+    for period in range(1, max_periods + 1):
+        start = len(rows) - 1
+        for j in range(steps_per_period):
+            r = sc.step()
+            rows.append(r)
+            if on_step:
+                on_step(r)
+            if every and (j + 1) % every == 0:
+                snaps.append((r.t, r.s, sc.pressure()))
+        m = _period_mean(rows[start:])
+        m["period"] = period
+        means.append(m)
+        if period >= min_periods:
+            a, b = means[-2]["mu_hysteresis"], means[-1]["mu_hysteresis"]
+            if abs(b - a) <= max(steady_tol * abs(b), 1e-7):
+                reached = True
+                break
+        if max_wall_s is not None and time.perf_counter() - t0 > max_wall_s:
+            break
+    return SlidingRun(rows, means, means[-1], reached, len(means), snaps, time.perf_counter() - t0,
+                      sc.iterations_total)
