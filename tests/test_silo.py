@@ -106,3 +106,24 @@ def test_too_many_particles_is_a_clear_input_error(tmp_path):
         run_scene("hopper", "ci", "cpu", tmp_path / "x", {"n_particles": "10000000"}, quiet=True)
     with pytest.raises(InputError, match="t_end_s"):
         run_scene("hopper", "ci", "cpu", tmp_path / "x", {"t_end_s": "0.1"}, quiet=True)
+
+
+SHORT = {"t_open_s": "0.5", "rest_window_steps": "8000", "frame_every_s": "0", "checkpoint_every_s": "0",
+         "pressure_window_center_s": "0.6"}
+
+
+def test_demo_flat_silo_is_funnel_flow_with_a_beverloo_rate(tmp_path):
+    """Demo geometry (9000 spheres, 27d x 27d, 8d outlet); settling shortened to 0.5 s and the
+    discharge to 0.35 s for the test."""
+    s = run_scene("flat_silo", "demo", "cpu", tmp_path / "f", {**SHORT, "t_end_s": "0.85"}, quiet=True)
+    assert s["flow_pattern"] == "funnel"
+    assert s["stagnant_fraction"] > 0.2
+    lo, hi = s["beverloo_band_kg_s"]          # W = C rho_b sqrt(g) (D - k d)^2.5, D = 2L/sqrt(pi)
+    assert lo <= s["discharge_rate_kg_s"] <= hi
+
+
+def test_demo_hopper_is_mass_flow(tmp_path):
+    s = run_scene("hopper", "demo", "cpu", tmp_path / "h", {**SHORT, "t_end_s": "0.75"}, quiet=True)
+    assert s["flow_pattern"] == "mass"
+    assert s["stagnant_fraction"] < 0.05
+    assert s["discharge_rate_kg_s"] > 0

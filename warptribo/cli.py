@@ -19,6 +19,9 @@ COMMANDS = {
     "run": "warptribo.commands.run_cmd",
     "fit": "warptribo.fitting.cli",
     "psd": "warptribo.surfaces.cli",
+    "view": "warptribo.commands.view_cmd",
+    "record": "warptribo.commands.record_cmd",
+    "sweep": "warptribo.commands.sweep_cmd",
 }
 
 

@@ -13,6 +13,14 @@ def add_arguments(p):
     p.add_argument("--resume", metavar="DIR", default=None,
                    help="continue the run in DIR from its last checkpoint (scenes that checkpoint)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    p.add_argument("--view", action="store_true",
+                   help="watch the run live in the browser (viser; DEM container scenes); keeps serving "
+                        "after the run until Ctrl+C")
+    p.add_argument("--view-port", type=int, default=8080, metavar="N", help="port of --view (default 8080)")
+    p.add_argument("--view-host", default="127.0.0.1", metavar="HOST",
+                   help="address --view binds (default 127.0.0.1, this machine only)")
+    p.add_argument("--record", metavar="OUT.rrd", default=None,
+                   help="write a rerun recording of the result after the run (also of a failed run's partial results)")
 
 
 def parse_sets(items) -> dict:
@@ -33,15 +41,67 @@ def parse_sets(items) -> dict:
 def main(args) -> int:
     import json
 
-    from ..runner import run_scene
+    from ..errors import InputError
+    from ..runner import default_out_dir, run_scene
+    from ..scene import load_scene
 
     options = {}
     out = args.out
     if args.resume:
         options["resume"] = True
         out = args.resume
-    summary = run_scene(args.scene, args.preset, args.device, out, parse_sets(args.set),
-                        quiet=args.quiet, options=options)
+    if args.record is not None and not str(args.record).endswith(".rrd"):
+        raise InputError(f"record: {args.record!r} must end in .rrd")
+    observers = []
+    live = None
+    if args.view:
+        from ..viewer import require
+
+        require("viser")
+        from ..viewer.live import LiveViewer
+
+        live = LiveViewer(host=args.view_host, port=args.view_port, title=f"warptribo: {args.scene} (live)")
+        observers.append(live)
+        options["view"] = live.url
+        print(f"warptribo viewer: {live.url}  (live; frames appear as the run stores them)", flush=True)
+    if args.record is not None:
+        from ..viewer import require
+
+        require("rerun")
+        options["record"] = args.record
+    if out is None:
+        out = default_out_dir(load_scene(args.scene).name, args.preset or load_scene(args.scene).default_preset)
+    try:
+        summary = run_scene(args.scene, args.preset, args.device, out, parse_sets(args.set),
+                            quiet=args.quiet, options=options, observers=observers)
+    finally:
+        if args.record is not None:
+            _record(out, args.record)
     short = {k: v for k, v in summary.items() if not isinstance(v, (list, dict))}
     print(json.dumps(short, indent=1))
+    if live is not None:
+        import time
+
+        live.finish(out)
+        print(f"warptribo viewer: run finished; still serving {live.url} (Ctrl+C to stop)", flush=True)
+        try:
+            while True:
+                time.sleep(3600)
+        finally:
+            live.stop()
     return 0
+
+
+def _record(out, path) -> None:
+    import sys
+    from pathlib import Path
+
+    if not (Path(out) / "results.h5").exists():
+        return
+    from ..viewer.record import record
+
+    try:
+        record(out, path)
+        print(f"warptribo record: wrote {path}", file=sys.stderr)
+    except Exception as exc:  # the run's own outcome matters more than the recording
+        print(f"warptribo record: failed: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -555,3 +555,26 @@ def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 
             break
     return SlidingRun(rows, means, means[-1], reached, len(means), snaps, time.perf_counter() - t0,
                       sc.iterations_total)
+
+
+def refined_contact_fraction(p) -> float:
+    """Contact fraction of a periodic pressure array with each contact edge located
+    between grid points: near an edge ``p^2`` is about linear in the distance to it
+    (square-root edge of a smooth indenter), so the edge lies ``p_e^2 / (p_in^2 - p_e^2)``
+    cells beyond the last loaded point ``e`` (``in`` its inner neighbour), at most one cell."""
+    p = np.asarray(p, dtype=float)
+    n = p.size
+    on = p > 0
+    if on.all() or not on.any():
+        return float(on.mean())
+    extra = 0.0
+    for direction in (1, -1):
+        nxt = np.roll(on, -direction)
+        edge = np.flatnonzero(on & ~nxt)             # last loaded point before a free one
+        for e in edge:
+            pin = p[(e - direction) % n]
+            pe2 = p[e] ** 2
+            d = pin ** 2 - pe2
+            frac = pe2 / d if d > 0 else 0.5
+            extra += min(max(frac, 0.0), 1.0)
+    return float((on.sum() + extra - 1.0 * 0) / n)

@@ -105,7 +105,12 @@ def stagnant_fraction(x_open: np.ndarray, x_now: np.ndarray, still_inside: np.nd
     return float(np.mean(disp[still_inside] < threshold_d * d))
 
 
-def beverloo_square(rho_bulk: float, g: float, outlet: float, d: float, C: float, k: float) -> float:
-    """Beverloo rate for a square outlet, in the hydraulic-diameter form
-    W = C rho_b sqrt(g) (D_h - k d)^(5/2), D_h = side of the square [kg/s]."""
-    return C * rho_bulk * np.sqrt(g) * max(outlet - k * d, 0.0) ** 2.5
+def beverloo_square(rho_bulk: float, g: float, side: float, d: float, C: float, k: float,
+                    form: str = "area") -> float:
+    """Beverloo rate for a square outlet of side L [kg/s]:
+        W = C rho_b sqrt(g) (D - k d)^(5/2)
+    with D the diameter of the circle of the same area, D = 2 L / sqrt(pi) (``form="area"``),
+    or the hydraulic diameter D = 4 A / P = L (``form="hydraulic"``, which credits a square
+    with only the area of its inscribed circle)."""
+    D = 2.0 * side / np.sqrt(np.pi) if form == "area" else side
+    return C * rho_bulk * np.sqrt(g) * max(D - k * d, 0.0) ** 2.5

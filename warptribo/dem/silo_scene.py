@@ -346,6 +346,7 @@ def _finish(r: _Run, resumed: bool) -> dict:
         "kinetic_energy_at_open_J": r.ke_open,
         "discharge_rate_kg_s": rate,
         "discharged_mass_kg": float(data["discharged_kg"][-1]),
+        "fill_height_m": _fill_height(r),
         "stagnant_fraction": stagnant,
         "stagnant_measured_at": r.stagnant_at,
         "flow_pattern": ("funnel" if stagnant > p.stagnant_threshold else "mass") if np.isfinite(stagnant) else "unknown",
@@ -356,12 +357,21 @@ def _finish(r: _Run, resumed: bool) -> dict:
     }
     if c.kind == "flat_silo":
         rho_b = _bulk_density(r)
-        lo = beverloo_square(rho_b, G, c.outlet_width, r.d, 0.55, 2.9)
-        hi = beverloo_square(rho_b, G, c.outlet_width, r.d, 0.65, 1.3)
-        out.update({"bulk_density_kg_m3": rho_b, "beverloo_band_kg_s": [lo, hi],
-                    "beverloo_form": "W = C rho_b sqrt(g) (L - k d)^2.5, square side L, C 0.55-0.65, k 1.3-2.9"})
+        band = [beverloo_square(rho_b, G, c.outlet_width, r.d, 0.55, 2.9),
+                beverloo_square(rho_b, G, c.outlet_width, r.d, 0.65, 1.3)]
+        band_h = [beverloo_square(rho_b, G, c.outlet_width, r.d, 0.55, 2.9, "hydraulic"),
+                  beverloo_square(rho_b, G, c.outlet_width, r.d, 0.65, 1.3, "hydraulic")]
+        out.update({"bulk_density_kg_m3": rho_b, "beverloo_band_kg_s": band, "beverloo_band_hydraulic_kg_s": band_h,
+                    "beverloo_form": "W = C rho_b sqrt(g) (D - k d)^2.5, D = 2 L / sqrt(pi) (circle of the outlet's "
+                                     "area), C 0.55-0.65, k 1.3-2.9; the hydraulic-diameter band (D = L) is given too"})
     _plots(r, data, profiles, out)
     return out
+
+
+def _fill_height(r: _Run) -> float:
+    """Height of the settled bed at the opening: the 99th percentile of sphere tops."""
+    x = r.x_open if r.x_open is not None else r.sim.positions()
+    return float(np.percentile(x[:, 2], 99) + 0.5 * r.d)
 
 
 def _bulk_density(r: _Run) -> float:

@@ -100,6 +100,8 @@ class ViewerApp:
         with self.lock:
             if self.src is not None:
                 self.src = source
+                self._times = None
+                self.g_frame.max = max(source.n_frames - 1, 1)
                 self.show(min(max(self.frame, 0), source.n_frames - 1), force=True)
                 return
             self.src = source
@@ -247,10 +249,11 @@ class ViewerApp:
     def _playback(self) -> None:
         last = time.perf_counter()
         while not self._closed:
-            time.sleep(1 / 30)
             if not self.playing or self.src is None:
+                time.sleep(0.1)
                 last = time.perf_counter()
                 continue
+            time.sleep(1 / 30)
             nf = self.src.n_frames
             if nf < 2:
                 continue

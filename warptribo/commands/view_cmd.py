@@ -1,0 +1,31 @@
+"""``warptribo view RESULTS_DIR``: replay a result's stored frames in the browser (viser)."""
+
+HELP = "open a browser viewer (viser) on a results folder's stored DEM frames"
+
+
+def add_arguments(p):
+    p.add_argument("results", metavar="RESULTS_DIR", help="results folder (with results.h5) of a DEM container scene")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken; 0: any)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to bind (default 127.0.0.1, this machine only; 0.0.0.0 exposes it to the network)")
+
+
+def main(args) -> int:
+    import time
+
+    from ..errors import InputError
+    from ..viewer import require
+
+    if not 0 <= args.port <= 65535:
+        raise InputError(f"port: {args.port} is not allowed; allowed: 0..65535")
+    require("viser")
+    from ..viewer.app import serve
+
+    server, app, url = serve(args.results, host=args.host, port=args.port)
+    print(f"warptribo viewer: {url}  ({app.src.n} spheres, {app.src.n_frames} frames; Ctrl+C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(3600)
+    finally:
+        app.close()
+        server.stop()
