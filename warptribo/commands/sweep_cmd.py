@@ -95,6 +95,8 @@ def main(args) -> int:
     failed = res.failed
     print(f"sweep {spec.name}: {res.n_points} points: {res.ok} ok ({res.skipped} already done, {res.ran} run now), "
           f"{len(failed)} failed")
+    if res.incomplete:
+        print(f"  {len(res.incomplete)} point(s) stopped early (complete: false); run again to continue them")
     for r in failed[:20]:
         print(f"  failed: point {r['index']} ({r['point_id']}) "
               + ", ".join(f"{k}={v!r}" for k, v in r.get("inputs", {}).items()) + f": {r.get('error')}")

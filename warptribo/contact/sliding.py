@@ -32,8 +32,8 @@ Model (plane strain, 1-D profile, periodic with period ``L`` in the sliding dire
   on the host and point-wise Warp kernels. The scheme is unconditionally stable and second
   order in ``dt`` for smooth strain histories (the piecewise-linear strain interpolation is
   the trapezoidal-type error), tested in ``tests/test_sliding_time.py``.
-* Start: the indenter has rested at ``s(0)`` long enough for the rubber to relax fully
-  (elastic contact with the relaxed modulus, all arm stresses zero); then sliding starts.
+* Start (:meth:`SlidingContact.start`): the load is applied suddenly at ``s(0)`` (glassy
+  response, the default) or after a long dwell (relaxed response); then sliding starts.
 
 Outputs per step (:class:`StepResult`): mean pressure, approach ``D``, hysteresis friction
 ``mu_h = -sign(v) sum p h'(x - s) / sum p`` (the horizontal component of the pressure acting
@@ -107,7 +107,7 @@ class Motion:
 class SolverOptions:
     """Numerical options of the per-step contact solve."""
 
-    tol: float = param(1e-10, lo=0.0, lo_open=True, hi=1e-2,
+    tol: float = param(1e-8, lo=0.0, lo_open=True, hi=1e-2,
                        doc="relative pressure change at which the CG stops")
     max_iter: int = param(2000, lo=1, doc="CG iterations allowed per step")
     gap_tol: float = param(1e-6, lo=0.0, lo_open=True,
@@ -145,9 +145,8 @@ class StepResult:
 def check_material(material: PronyModel, field_name: str = "material") -> None:
     if not isinstance(material, PronyModel):
         raise InputError(f"{field_name}: expected a PronyModel, got {type(material).__name__}")
-    if material.E_inf <= 0:
-        raise InputError(f"{field_name}: the relaxed modulus E_inf must be > 0 (a viscoelastic solid); "
-                         f"got {material.E_inf:g} Pa")
+    if material.E0 <= 0:  # pragma: no cover - PronyModel already refuses this
+        raise InputError(f"{field_name}: the glassy modulus must be > 0")
 
 
 def check_profile(heights, length: float):
@@ -187,13 +186,14 @@ class SlidingContact:
     ``length``: the period ``L`` [m]; ``material``: a :class:`PronyModel` (already at the
     temperature wanted); ``poisson``: constant Poisson ratio; exactly one of ``pressure``
     (mean pressure, Pa) and ``penetration`` (approach D, m); ``dt``: time step [s];
-    ``interface_mu``: interface Coulomb coefficient; ``device``: Warp device name.
+    ``interface_mu``: interface Coulomb coefficient; ``start``: ``instant`` or ``relaxed``
+    (see :meth:`start`); ``device``: Warp device name.
     """
 
     def __init__(self, material: PronyModel, heights, length: float, *, dt: float,
                  motion: Motion | None = None, poisson: float = 0.5, pressure: float | None = None,
                  penetration: float | None = None, interface_mu: float = 0.0,
-                 options: SolverOptions | None = None, device: str = "cpu"):
+                 options: SolverOptions | None = None, start: str = "instant", device: str = "cpu"):
         check_material(material)
         self.h = check_profile(heights, length)
         self.L = float(length)
@@ -209,6 +209,12 @@ class SlidingContact:
             raise InputError(f"dt: {dt!r} s is out of range; allowed: > 0")
         if not (math.isfinite(interface_mu) and 0 <= interface_mu < 10):
             raise InputError(f"interface_mu: {interface_mu!r} is out of range; allowed: >= 0 and < 10")
+        if start not in ("instant", "relaxed"):
+            raise InputError(f"start: {start!r} is not allowed; allowed: 'instant', 'relaxed'")
+        self.start_mode = start
+        if start == "relaxed" and material.E_inf <= 0:
+            raise InputError("material: a relaxed start needs a relaxed modulus E_inf > 0 "
+                             f"(got {material.E_inf:g} Pa); use start='instant'")
         self.material = material
         self.nu = float(poisson)
         self.motion = motion or Motion()
@@ -269,14 +275,40 @@ class SlidingContact:
         self.iterations_total = 0
         self._G_old = 0.0
         self.cpu = self.device.is_cpu
+        self._record_launches()
+
+    def _record_launches(self):
+        """Replayable launches of the per-point CG kernels (fixed buffers): replaying a
+        recorded launch skips most of Warp's per-launch argument packing, which dominates
+        the cost of a CG iteration on small and medium grids."""
+        wp, dev, n = self.wp, self.device, self.n
+        from . import sliding_kernels as K
+        f0 = wp.float64(0.0)
+
+        def rec(kernel, inputs):
+            return wp.launch(kernel, dim=n, inputs=inputs, device=dev, record_cmd=True)
+
+        self._L_gap = rec(K.pk_gap, [self.u, self.g0, self.p, self.g, self.sums])
+        self._L_shift = rec(K.pk_shift, [self.g, self.p, f0, self.sums])
+        self._L_dir = rec(K.pk_direction, [self.g, self.p, f0, self.t])
+        self._L_dots = rec(K.pk_dots, [self.r, self.t, self.g, self.p, self.sums])
+        self._L_step = rec(K.pk_step, [self.p, self.t, self.g, f0, self.p_old, self.sums])
+        self._L_scale = rec(K.pk_scale, [self.p, self.p_old, f0, self.sums])
+        # host views (zero copy on the CPU; refreshed per read on CUDA)
+        self._views = {}
 
     # host <-> device helpers (zero copy on the CPU)
     def _host(self, a):
+        if self.cpu:
+            v = self._views.get(id(a))
+            if v is None:
+                v = self._views[id(a)] = a.numpy()
+            return v
         return a.numpy()
 
     def _put(self, a, values):
         if self.cpu:
-            a.numpy()[:] = values
+            self._host(a)[:] = values
         else:
             a.assign(np.ascontiguousarray(values, dtype=float))
 
@@ -305,10 +337,13 @@ class SlidingContact:
         S = None
         load = p_mean is not None
         P = p_mean * n if load else None
-        p_h = self._host(self.p)
-        if load and p_h.sum() <= 0:
+        # cold start every solve: a uniform pressure (load control) or the geometric
+        # interference (penetration control). Measured: the conjugate gradient needs as many
+        # iterations from the previous step's pressure, and a warm start can stall when a tiny
+        # contact has moved by several cells.
+        if load:
             self._put(self.p, np.full(n, p_mean))
-        if not load and p_h.sum() <= 0:
+        else:
             gg = -np.asarray(g0)
             if gg.max() <= 0:       # no contact at all
                 self._put(self.p, np.zeros(n))
@@ -319,21 +354,24 @@ class SlidingContact:
         shift = 0.0
         it = 0
         converged = False
+        f64 = wp.float64
         for it in range(1, opt.max_iter + 1):
             sums.zero_()
             self._apply(self.p, self.u, spec)
-            wp.launch(K.pk_gap, dim=n, inputs=[self.u, self.g0, self.p, self.g, sums], device=dev)
+            self._L_gap.launch()
             S = self._host(sums)
             nc = S[K.S_NC]
             shift = S[K.S_GSUM] / nc if (load and nc > 0) else 0.0
-            wp.launch(K.pk_shift, dim=n, inputs=[self.g, self.p, wp.float64(shift), sums], device=dev)
+            self._L_shift.set_param_at_index(2, f64(shift))
+            self._L_shift.launch()
             S = self._host(sums)
             G = S[K.S_GG]
             beta = delta * G / G_old if G_old > 0 else 0.0
             G_old = G
-            wp.launch(K.pk_direction, dim=n, inputs=[self.g, self.p, wp.float64(beta), self.t], device=dev)
+            self._L_dir.set_param_at_index(2, f64(beta))
+            self._L_dir.launch()
             self._apply(self.t, self.r, spec)
-            wp.launch(K.pk_dots, dim=n, inputs=[self.r, self.t, self.g, self.p, sums], device=dev)
+            self._L_dots.launch()
             S = self._host(sums)
             rbar = S[K.S_RSUM] / nc if (load and nc > 0) else 0.0
             denom = S[K.S_RT] - rbar * S[K.S_TSUM]
@@ -341,8 +379,8 @@ class SlidingContact:
                 tau = 0.0
             else:
                 tau = S[K.S_GT] / denom
-            wp.launch(K.pk_step, dim=n, inputs=[self.p, self.t, self.g, wp.float64(tau), self.p_old, sums],
-                      device=dev)
+            self._L_step.set_param_at_index(3, f64(tau))
+            self._L_step.launch()
             S = self._host(sums)
             n_ol = S[K.S_NOL]
             delta = 0.0 if n_ol > 0 else 1.0
@@ -353,7 +391,8 @@ class SlidingContact:
                 scale = P / psum
             else:
                 scale = 1.0
-            wp.launch(K.pk_scale, dim=n, inputs=[self.p, self.p_old, wp.float64(scale), sums], device=dev)
+            self._L_scale.set_param_at_index(2, f64(scale))
+            self._L_scale.launch()
             S = self._host(sums)
             if S[K.S_PSUM2] <= 0:                         # penetration control, contact lost
                 if np.all(self._host(self.g) >= 0):
@@ -394,22 +433,36 @@ class SlidingContact:
         return f, slope
 
     def start(self) -> StepResult:
-        """Relaxed elastic contact at s(0) (long dwell before sliding); arm stresses zero."""
+        """Contact at s(0) before sliding starts; the arm stresses follow ``self.start_mode``:
+
+        * ``instant`` (default): the load is applied suddenly to the stress-free rubber, so the
+          response is glassy (modulus E0*) and every arm carries ``E*_i eps0``. Arms much slower
+          than a sliding period then already hold what steady sliding asks of them, and arms
+          much faster relax within a fraction of a period: the quickest way to steady state.
+        * ``relaxed``: the indenter has rested long enough for full relaxation (modulus E*_inf,
+          arm stresses zero). Arms slower than the run keep this memory as a pattern frozen
+          into the rubber (physically right, but slow to forget).
+        """
         wp = self.wp
         from . import sliding_kernels as K
         self.time = 0.0
         self.steps = 0
         s0 = self.motion.position(0.0)
         f, slope = self._target(s0)
-        spec = self.c / self.Einf
+        E0 = self.Einf if self.start_mode == "relaxed" else self.Einf + float(self.Ei.sum())
+        spec = self.c / E0
         g0 = -f if self.control == "pressure" else -f - self.D_target
         D, it, res = self._solve_contact(spec, g0, self.p_target)
         if self.control == "penetration":
             D = self.D_target
         P = sfft.rfft(self._host(self.p))
-        eps = self._eps_from(P, np.zeros_like(P), self.Einf)
-        for a in (self.sig_re, self.sig_im):
-            a.zero_()
+        eps = self._eps_from(P, np.zeros_like(P), E0)
+        if self.start_mode == "relaxed" or not self.nt:
+            for a in (self.sig_re, self.sig_im):
+                a.zero_()
+        else:
+            self._put(self.sig_re, np.outer(eps.real, self.Ei).reshape(-1))
+            self._put(self.sig_im, np.outer(eps.imag, self.Ei).reshape(-1))
         self._put(self.eo_re, eps.real); self._put(self.eo_im, eps.imag)
         self._put(self.en_re, eps.real); self._put(self.en_im, eps.imag)
         if self.nt:
@@ -506,7 +559,7 @@ def _period_mean(rows: list[StepResult]) -> dict:
     fx = np.array([r.mu_hysteresis * r.p_mean for r in rows])
     pz = np.array([r.p_mean for r in rows])
     trap = lambda y: 0.5 * (y[0] + y[-1]) + y[1:-1].sum()  # noqa: E731
-    out["mu_hysteresis_force_ratio"] = float(trap(fx) / trap(pz))
+    out["mu_hysteresis_force_ratio"] = float(trap(fx) / trap(pz)) if trap(pz) > 0 else 0.0
     out["cg_iterations"] = float(np.mean([r.iterations for r in rows]))
     out["residual_max"] = float(max(r.residual for r in rows))
     return out
@@ -559,22 +612,27 @@ def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 
 
 def refined_contact_fraction(p) -> float:
     """Contact fraction of a periodic pressure array with each contact edge located
-    between grid points: near an edge ``p^2`` is about linear in the distance to it
-    (square-root edge of a smooth indenter), so the edge lies ``p_e^2 / (p_in^2 - p_e^2)``
-    cells beyond the last loaded point ``e`` (``in`` its inner neighbour), at most one cell."""
+    between grid points. Near the edge of a smooth indenter ``p^2`` is about linear in the
+    distance to the edge (square-root edge), so the edge is found by extrapolating ``p^2``
+    linearly through the two points inside the last loaded one (the last point itself is
+    the least accurate of a discrete solution); each contact interval then spans
+    ``(n_points - 1) dx`` plus the two edge offsets. Intervals of fewer than 3 points get
+    half a cell at each end."""
     p = np.asarray(p, dtype=float)
     n = p.size
     on = p > 0
     if on.all() or not on.any():
         return float(on.mean())
-    extra = 0.0
+    total = 0.0
     for direction in (1, -1):
         nxt = np.roll(on, -direction)
-        edge = np.flatnonzero(on & ~nxt)             # last loaded point before a free one
-        for e in edge:
-            pin = p[(e - direction) % n]
-            pe2 = p[e] ** 2
-            d = pin ** 2 - pe2
-            frac = pe2 / d if d > 0 else 0.5
-            extra += min(max(frac, 0.0), 1.0)
-    return float((on.sum() + extra - 1.0 * 0) / n)
+        for e in np.flatnonzero(on & ~nxt):           # last loaded point before a free one
+            i1, i2 = (e - direction) % n, (e - 2 * direction) % n
+            d = p[i2] ** 2 - p[i1] ** 2
+            if on[i1] and on[i2] and d > 0:
+                off = p[i1] ** 2 / d - 1.0
+                total += min(max(off, -0.5), 1.0)
+            else:
+                total += 0.5
+    n_intervals = int(np.count_nonzero(on & ~np.roll(on, -1)))
+    return float((on.sum() - n_intervals + total) / n)

@@ -99,7 +99,9 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
     M = c[idx]
     f = h - h.max()
     load = pressure is not None
-    active = np.ones(n, dtype=bool)
+    # start: full contact under load control, the geometric interference under penetration
+    # control (full contact is singular there: the mean pressure is then undetermined)
+    active = np.ones(n, dtype=bool) if load else (f + float(penetration) > 0)
     seen = set()
     p = np.zeros(n)
     D = 0.0 if load else float(penetration)
@@ -123,6 +125,9 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
             sol = np.linalg.solve(K, rhs)
             pI, D = sol[:m], float(sol[m])
         else:
+            if m == n:
+                raise SimulationError("steady_state: the penetration gives full contact, where the mean "
+                                      "pressure is undetermined on a half-space; prescribe the pressure")
             pI = np.linalg.solve(M[np.ix_(I, I)], f[I] + D)
         p = np.zeros(n)
         p[I] = pI

@@ -64,7 +64,7 @@ class Params:
     strip_heights_d: list[float] = param([2.0, 4.0], lo=0.5, units="d")
     strip_step_d: float = param(0.5, lo=0.05, units="d")
     rate_delay_s: float = param(0.1, lo=0.0, units="s", doc="transient skipped before fitting the rate")
-    stagnant_eval_fraction: float = param(0.1, lo=0.0, hi=1.0, lo_open=True,
+    stagnant_eval_fraction: float = param(0.25, lo=0.0, hi=1.0, lo_open=True,
                                           doc="discharged mass fraction at which stagnant zones are measured")
     stagnant_threshold: float = param(0.05, lo=0.0, hi=1.0, doc="stagnant share above which flow is funnel")
     frame_every_s: float = param(0.0, lo=0.0, units="s", doc="viewer frames interval (0: none)")

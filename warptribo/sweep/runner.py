@@ -76,7 +76,8 @@ def _worker_info() -> dict:
     from .. import __version__
 
     return {"version": __version__, "host": socket.gethostname(), "pid": os.getpid(),
-            "python": sys.version.split()[0], "cuda_visible_devices": os.environ.get("CUDA_VISIBLE_DEVICES")}
+            "python": sys.version.split()[0], "cuda_visible_devices": os.environ.get("CUDA_VISIBLE_DEVICES"),
+            "warp_cache_path": os.environ.get("WARP_CACHE_PATH")}
 
 
 def _ignore_sigint() -> bool:
@@ -101,7 +102,8 @@ def run_point(task: dict) -> dict:
         os.environ["WARP_CACHE_PATH"] = task["warp_cache"]
     out = Path(task["out_dir"])
     rec = {"status": "failed", "error": None, "error_type": None, "summary": None,
-           "worker": f"{socket.gethostname()}:{os.getpid()}"}
+           "worker": f"{socket.gethostname()}:{os.getpid()}",
+           "cuda_visible_devices": os.environ.get("CUDA_VISIBLE_DEVICES")}
     with _POINT_LOCK:
         t0 = time.time()
         rec["started"] = t0
@@ -177,12 +179,12 @@ def local_cluster(workers: int | None = None, device: str = "cpu", gpus=None, da
     mem = int(psutil.virtual_memory().total / n)
     level = logging.WARNING if silence_logs is None else silence_logs
     scheduler = {"cls": Scheduler, "options": {"host": "127.0.0.1", "port": 0, "dashboard": dashboard is not None,
-                                               "dashboard_address": dashboard}}
+                                               "dashboard_address": dashboard or "127.0.0.1:0"}}
     specs = {}
     for i in range(n):
         wenv = dict(env)
         opts = {"host": "127.0.0.1", "nthreads": 1, "dashboard": False, "dashboard_address": None,
-                "memory_limit": mem, "silence_logs": level, "name": f"warptribo-{i}"}
+                "memory_limit": mem, "silence_logs": max(level, logging.ERROR), "name": f"warptribo-{i}"}
         if gpu:
             wenv["CUDA_VISIBLE_DEVICES"] = ids[i]
             opts["resources"] = {"GPU": 1}
@@ -256,6 +258,7 @@ class SweepProgress:
         self.ok = self.failed = self.running = 0
         self._last = 0.0
         self._last_counts = None
+        self._width = 0
 
     def line(self) -> str:
         finished = self.skipped + self.ok + self.failed
@@ -279,7 +282,9 @@ class SweepProgress:
             if not force and now - self._last < 0.2:
                 return
             self._last = now
-            self.stream.write("\r" + self.line()[:160].ljust(100))
+            line = self.line()[:200]
+            self._width = max(self._width, len(line))
+            self.stream.write("\r" + line.ljust(self._width))
         else:   # logs: one line each time a point finishes
             if counts == self._last_counts:
                 return
@@ -292,7 +297,7 @@ class SweepProgress:
         if not self.enabled:
             return
         if self.tty:
-            self.stream.write("\r" + " " * 100 + "\r")
+            self.stream.write("\r" + " " * self._width + "\r")
         self.stream.write(text + "\n")
         self.stream.flush()
         if self.tty:
@@ -331,6 +336,12 @@ class SweepResult:
     @property
     def failed(self) -> list[dict]:
         return [r for r in sorted(self.records.values(), key=lambda r: r["index"]) if r.get("status") != "ok"]
+
+    @property
+    def incomplete(self) -> list[dict]:
+        """Ok points that stopped early on purpose (``complete: false``); the next run continues them."""
+        return [r for r in sorted(self.records.values(), key=lambda r: r["index"])
+                if r.get("status") == "ok" and (r.get("summary") or {}).get("complete") is False]
 
     @property
     def pending(self) -> int:
@@ -425,6 +436,8 @@ def run_sweep(spec, out_dir=None, *, scheduler: str | None = None, workers: int 
     points = spec.points()
     names = spec.parameter_names
     with _dir_lock(out_dir):
+        for tmp in out_dir.glob(".table.*.tmp"):      # left by a writer killed mid-write
+            tmp.unlink(missing_ok=True)
         write_json(out_dir / "sweep.json", {**spec.to_dict(), "device": device})
         if spec.path and Path(spec.path).resolve() != (out_dir / "sweep.toml"):
             shutil.copyfile(spec.path, out_dir / "sweep.toml")

@@ -307,6 +307,8 @@ def parse_sweep(data: dict, path: Path | None = None, name: str | None = None) -
         rel = Path(path).parent / scene_name
         if rel.is_file():
             scene_name = str(rel)
+    if scene_name.endswith(".toml") and Path(scene_name).is_file():
+        scene_name = str(Path(scene_name).resolve())     # workers may run elsewhere
     try:
         scene = load_scene(scene_name)
     except InputError as exc:

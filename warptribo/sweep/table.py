@@ -51,7 +51,7 @@ def build_rows(points, records: dict, parameter_names: list[str]) -> tuple[list[
                "error": rec.get("error")}
         row.update(p.inputs)
         for k, v in flatten_summary(rec.get("summary") or {}).items():
-            if k in ("status", "error"):
+            if k in ("status", "error", "traceback"):   # the record's own; tracebacks stay in summary.json
                 continue
             key = f"summary.{k}" if k in p.inputs or k in BASE_COLUMNS else k
             row[key] = v

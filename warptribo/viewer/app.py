@@ -30,27 +30,41 @@ SPHERE_LIMIT = 100_000        # "auto" draws spheres up to this many particles, 
 COLOR_BY = ("speed", "angular speed", "initial-height band", "id")
 WALL_MODES = ("solid", "wireframe", "hidden")
 CUTS = ("off", "half: hide y < c", "half: hide x < c", "slab: |y - c| < 2 d")
-SPEEDS = ("0.1x", "0.25x", "0.5x", "1x", "2x", "5x", "10x")
+SPEEDS = ("0.01x", "0.02x", "0.05x", "0.1x", "0.25x", "0.5x", "1x", "2x", "5x", "10x")
 PP_COLOR = (40, 90, 230)
 PW_COLOR = (220, 40, 40)
 BG = (255, 255, 255)
 
 
-def _unit_sphere(subdivisions: int):
-    import trimesh
+def unit_sphere(n_lat: int = 8, n_lon: int = 12):
+    """Latitude-longitude sphere of radius 1: (vertices (V, 3) float32, faces (F, 3) uint32),
+    outward-facing triangles; 2 + (n_lat - 1) n_lon vertices."""
+    th = np.linspace(0.0, np.pi, n_lat + 1)[1:-1]
+    ph = np.linspace(0.0, 2 * np.pi, n_lon, endpoint=False)
+    t, p = np.meshgrid(th, ph, indexing="ij")
+    ring = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1).reshape(-1, 3)
+    v = np.vstack([[0.0, 0.0, 1.0], ring, [0.0, 0.0, -1.0]])
+    top, bot = 0, len(v) - 1
+    idx = lambda i, j: 1 + i * n_lon + (j % n_lon)  # noqa: E731
+    f = [[top, idx(0, j), idx(0, j + 1)] for j in range(n_lon)]
+    for i in range(n_lat - 2):
+        for j in range(n_lon):
+            a, b, c, d = idx(i, j), idx(i, j + 1), idx(i + 1, j), idx(i + 1, j + 1)
+            f += [[a, c, b], [b, c, d]]
+    f += [[bot, idx(n_lat - 2, j + 1), idx(n_lat - 2, j)] for j in range(n_lon)]
+    return v.astype(np.float32), np.asarray(f, np.uint32)
 
-    m = trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0)
-    return np.asarray(m.vertices, np.float32), np.asarray(m.faces, np.uint32)
 
-
-def _unit_cylinder(sections: int = 8):
-    """Radius 1, axis +z from z = 0 to z = 1."""
-    import trimesh
-
-    m = trimesh.creation.cylinder(radius=1.0, height=1.0, sections=sections)
-    v = np.asarray(m.vertices, np.float32)
-    v[:, 2] += 0.5
-    return v, np.asarray(m.faces, np.uint32)
+def unit_cylinder(sections: int = 8):
+    """Open cylinder of radius 1 along +z from z = 0 to z = 1 (force lines)."""
+    ph = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
+    ring = np.c_[np.cos(ph), np.sin(ph)]
+    v = np.vstack([np.c_[ring, np.zeros(sections)], np.c_[ring, np.ones(sections)]])
+    f = []
+    for j in range(sections):
+        a, b = j, (j + 1) % sections
+        f += [[a, b, a + sections], [b, b + sections, a + sections]]
+    return v.astype(np.float32), np.asarray(f, np.uint32)
 
 
 def quat_z_to(d: np.ndarray) -> np.ndarray:
@@ -133,7 +147,8 @@ class ViewerApp:
             self.g_frame = gui.add_slider("Frame", min=0, max=max(nf - 1, 1), step=1, initial_value=0)
             self.g_info = gui.add_text("Time", initial_value="", disabled=True)
             self.g_play = gui.add_button("Play", icon=None)
-            self.g_speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1x")
+            self.g_speed = gui.add_dropdown("Speed", SPEEDS, initial_value=self._default_speed(),
+                                            hint="simulated seconds per wall-clock second")
             self.g_loop = gui.add_checkbox("Loop", initial_value=True)
             self.g_follow = gui.add_checkbox("Follow live", initial_value=True, visible=self.live)
         with gui.add_folder("Particles"):
@@ -142,6 +157,8 @@ class ViewerApp:
             self.g_color = gui.add_dropdown("Colour by", COLOR_BY, initial_value="speed")
             self.g_cmap = gui.add_dropdown("Colour map", colormaps.CONTINUOUS, initial_value="viridis")
             self.g_lock = gui.add_checkbox("Lock colour range", initial_value=False)
+            self.g_size = gui.add_slider("Sphere size [× r]", min=0.1, max=1.0, step=0.05, initial_value=1.0,
+                                         hint="shrink the spheres to see the force lines between centres")
             self.g_bar = gui.add_html("")
         with gui.add_folder("Walls and cut"):
             self.g_walls = gui.add_dropdown("Walls", WALL_MODES, initial_value="solid")
@@ -164,8 +181,8 @@ class ViewerApp:
             self._make_plots()
 
         # scene nodes that do not change per frame
-        self.sphere_mesh = _unit_sphere(2 if n <= 5000 else 1)
-        self.cyl_mesh = _unit_cylinder(8)
+        self.sphere_mesh = unit_sphere(10, 16) if n <= 5000 else unit_sphere(6, 10)
+        self.cyl_mesh = unit_cylinder(8)
         self._particles = None
         self._particle_kind = None
         self._walls_nodes = []
@@ -179,13 +196,20 @@ class ViewerApp:
         def redraw(_):
             self.show(self.frame, force=True)
 
-        for h in (self.g_draw, self.g_color, self.g_cmap, self.g_lock, self.g_walls, self.g_opacity, self.g_cut,
+        for h in (self.g_draw, self.g_color, self.g_cmap, self.g_lock, self.g_size, self.g_walls, self.g_opacity, self.g_cut,
                   self.g_cut_at, self.g_pp, self.g_pw, self.g_thr, self.g_width):
             h.on_update(redraw)
         self.g_play.on_click(lambda _: self.toggle_play())
         self.g_cams.on_click(lambda ev: self.camera(ev.target.value, ev.client))
         self.server.on_client_connect(lambda client: self.camera("iso", client))
         self._set_initial_camera("iso")
+
+    def _default_speed(self) -> str:
+        """The speed at which the stored frames play in about 10 s."""
+        t = self.src.times()
+        span = float(t[-1] - t[0]) if len(t) > 1 else 1.0
+        want = span / 10.0
+        return min(SPEEDS, key=lambda s: abs(np.log(float(s.rstrip("x")) / max(want, 1e-9))))
 
     def _make_plots(self) -> None:
         import viser.uplot as up  # noqa: F401  (types are plain dicts)
@@ -219,7 +243,7 @@ class ViewerApp:
     # ------------------------------------------------------------------ camera
     def _camera_pose(self, preset: str):
         c, e = (self.center, self.extent) if preset == "all" else (self.bed_center, self.bed_extent)
-        dist = 1.9 * e
+        dist = (1.9 if preset == "all" else 1.35) * e
         offs = {"front": (0.0, -dist, 0.0), "side": (dist, 0.0, 0.0), "top": (0.0, -1e-3 * e, dist),
                 "iso": (0.75 * dist, -0.95 * dist, 0.35 * dist), "all": (0.75 * dist, -0.95 * dist, 0.35 * dist)}[preset]
         return tuple(c + np.array(offs)), tuple(c), (0.0, 0.0, 1.0)
@@ -350,7 +374,7 @@ class ViewerApp:
 
         kind = self.g_draw.value
         if kind == "spheres":
-            scales = np.where(vis, src.radius, 0.0).astype(np.float32)
+            scales = np.where(vis, float(self.g_size.value) * src.radius, 0.0).astype(np.float32)
             if self._particle_kind != "spheres" or self._particles is None:
                 if self._particles is not None:
                     self._particles.remove()
@@ -369,7 +393,7 @@ class ViewerApp:
             if self._particles is not None and self._particle_kind == "spheres":
                 self._particles.remove()
             self._particles = scene.add_point_cloud("/particles", pos[vis], colors[vis],
-                                                    point_size=2 * self.r_mean, point_shape="circle",
+                                                    point_size=2 * self.r_mean * float(self.g_size.value), point_shape="circle",
                                                     precision="float32")
             self._particle_kind = "points"
 

@@ -1,0 +1,86 @@
+"""Benchmark: time per sliding period of the time-marching sliding solver vs grid size,
+each with its error against the independent steady-state reference.
+
+Case: the 1x200 sine (A = 1 um, lambda = 200 um) on the standard solid at w tau = 1,
+mean pressure 0.5 p* (p* = pi E_inf* A / lambda, partial contact), nu = 0.5.
+
+For each N the solver starts (instant load), slides to steady state (period-mean friction
+changing by < --steady-tol, at most --max-periods) and reports the wall time of one sliding
+period (the mean over the periods run), the mean CG iterations per step, and the relative
+error of the steady friction against the dense steady-state solver on the same grid
+(N <= --ref-max, default 4096) or, above that, against the finest dense reference (the
+difference then includes that reference's own grid error, printed separately).
+
+    python bench/sliding.py                       # cpu, N = 1k .. 64k
+    python bench/sliding.py --device cuda --n 1024 4096 16384 65536
+    python bench/sliding.py --n 1024 2048 --steps-per-period 64
+
+Prints a table; never a pass/fail test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from warptribo.contact import viscoelastic_reference as vr  # noqa: E402
+from warptribo.contact.sliding import Motion, SlidingContact, SolverOptions, run_to_steady  # noqa: E402
+from warptribo.contact.steady_state import steady_state  # noqa: E402
+from warptribo.materials import standard_solid  # noqa: E402
+
+A, LAM, NU, TAU = 1e-6, 200e-6, 0.5, 5.58e-3
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--device", default="cpu")
+    ap.add_argument("--n", type=int, nargs="+", default=[1024, 2048, 4096, 8192, 16384, 32768, 65536])
+    ap.add_argument("--steps-per-period", type=int, default=64)
+    ap.add_argument("--max-periods", type=int, default=8)
+    ap.add_argument("--steady-tol", type=float, default=1e-3)
+    ap.add_argument("--ref-max", type=int, default=4096, help="largest N for the dense steady-state reference")
+    ap.add_argument("--cg-tol", type=float, default=1e-8)
+    ap.add_argument("--max-wall", type=float, default=300.0, help="stop a size after this many seconds")
+    args = ap.parse_args(argv)
+
+    m = standard_solid()
+    v = LAM / (2 * np.pi * TAU)
+    p = 0.5 * vr.westergaard_full_pressure(A, LAM, m.E_inf / (1 - NU ** 2))
+    refs = {}
+    print(f"# sliding bench: device={args.device}, steps/period={args.steps_per_period}, "
+          f"standard solid, w tau = 1, p = 0.5 p* = {p:.4g} Pa")
+    print(f"{'N':>7} {'s/period':>10} {'ms/step':>9} {'CG it/step':>10} {'periods':>7} {'steady':>6} "
+          f"{'mu':>12} {'mu_ref':>12} {'rel err':>9} {'ref N':>6} {'ref s':>7}")
+    for n in args.n:
+        h = A * np.cos(2 * np.pi * np.arange(n) / n)
+        nref = min(n, args.ref_max)
+        if nref not in refs:
+            t0 = time.perf_counter()
+            href = A * np.cos(2 * np.pi * np.arange(nref) / nref)
+            refs[nref] = (steady_state(m, href, LAM, v, poisson=NU, pressure=p).mu_hysteresis,
+                          time.perf_counter() - t0)
+        mu_ref, t_ref = refs[nref]
+        sc = SlidingContact(m, h, LAM, dt=LAM / v / args.steps_per_period, motion=Motion(speed=v), poisson=NU,
+                            pressure=p, options=SolverOptions(tol=args.cg_tol, max_iter=20000), device=args.device)
+        sc.start()                                   # compiles/warms up the kernels
+        t0 = time.perf_counter()
+        run = run_to_steady(sc, args.steps_per_period, max_periods=args.max_periods, steady_tol=args.steady_tol,
+                            max_wall_s=args.max_wall)
+        wall = time.perf_counter() - t0
+        per = wall / run.periods
+        its = run.iterations_total / max(1, sc.steps)
+        mu = run.steady["mu_hysteresis"]
+        print(f"{n:>7} {per:>10.3f} {1e3 * wall / sc.steps:>9.2f} {its:>10.1f} {run.periods:>7} "
+              f"{str(run.steady_state_reached):>6} {mu:>12.6e} {mu_ref:>12.6e} {mu / mu_ref - 1:>9.2e} "
+              f"{nref:>6} {t_ref:>7.2f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,169 @@
+"""Time-marching sliding solver (Warp kernels on the CPU) against closed forms, the
+independent steady-state solver and conservation of energy. Tolerances stated per test."""
+
+import numpy as np
+import pytest
+
+from warptribo.contact import viscoelastic_reference as vr
+from warptribo.contact.sliding import (Motion, SlidingContact, SolverOptions, refined_contact_fraction,
+                                       run_to_steady)
+from warptribo.contact.steady_state import steady_state
+from warptribo.errors import InputError, SimulationError
+from warptribo.materials import PronyModel, standard_solid
+
+A, LAM, NU = 1e-6, 200e-6, 0.5
+TAU = 5.58e-3
+
+
+def sine(n, amp=A):
+    return amp * np.cos(2 * np.pi * np.arange(n) / n)
+
+
+def speed_for(wtau, tau=TAU):
+    return wtau * LAM / (2 * np.pi * tau)
+
+
+def broad_model(n_terms, decades):
+    """A smooth broad spectrum: E0 = 100 MPa, E_inf = 2 MPa, arms log-spaced over ``decades``."""
+    tau = np.logspace(-decades / 2, decades / 2, n_terms) * 1e-2
+    w = np.exp(-0.5 * ((np.log10(tau) + 2) / (decades / 5)) ** 2)
+    E = 98e6 * w / w.sum()
+    return PronyModel(2e6, E, tau)
+
+
+def march(m, h, v, spp, pressure=None, penetration=None, periods=40, tol=1e-4, mu_i=0.0, nu=NU, **kw):
+    sc = SlidingContact(m, h, LAM, dt=LAM / v / spp, motion=Motion(speed=v), poisson=nu, pressure=pressure,
+                        penetration=penetration, interface_mu=mu_i, **kw)
+    return sc, run_to_steady(sc, spp, max_periods=periods, steady_tol=tol)
+
+
+@pytest.mark.parametrize("n_terms,decades", [(1, 0), (40, 8), (100, 12)])
+def test_full_contact_vs_closed_form(n_terms, decades):
+    # steady full contact vs p = p_mean + (kA/2)(E' cos + E'' sin), mu = pi^2 A^2 E''/(lambda^2 p): 0.5 %
+    m = standard_solid() if n_terms == 1 else broad_model(n_terms, decades)
+    assert m.n_terms == n_terms
+    v = speed_for(1.0) if n_terms == 1 else LAM / (2 * np.pi * 1e-2)
+    Es = complex(m.plane_strain(2 * np.pi * v / LAM, NU))
+    p = 1.5 * vr.full_contact_min_pressure(A, LAM, Es)
+    sc, run = march(m, sine(32), v, 64, pressure=p, periods=200, tol=1e-5)
+    assert run.steady_state_reached
+    assert run.steady["contact_fraction"] == 1.0
+    mu = vr.full_contact_mu(A, LAM, p, Es.imag)
+    assert run.steady["mu_hysteresis"] == pytest.approx(mu, rel=5e-3)
+    xi = (np.arange(32) * LAM / 32 - run.steps[-1].s) % LAM
+    assert np.allclose(sc.pressure(), vr.full_contact_pressure(xi, A, LAM, p, Es), rtol=0, atol=5e-3 * p)
+
+
+def test_second_order_in_time_step():
+    # the exponential integrator with piecewise-linear strain is second order: the error of
+    # the steady full-contact friction falls 4x per halving of dt (observed order 1.9 .. 2.1)
+    m = standard_solid()
+    v = speed_for(1.0)
+    Es = complex(m.plane_strain(2 * np.pi * v / LAM, NU))
+    p = 2 * vr.full_contact_min_pressure(A, LAM, Es)
+    mu = vr.full_contact_mu(A, LAM, p, Es.imag)
+    err = []
+    for spp in (8, 16, 32):
+        _, run = march(m, sine(16), v, spp, pressure=p, tol=1e-7, periods=60)
+        err.append(abs(run.steady["mu_hysteresis"] / mu - 1))
+    order = np.log2(np.array(err[:-1]) / np.array(err[1:]))
+    assert np.all((order > 1.9) & (order < 2.1)), order
+
+
+@pytest.mark.parametrize("wtau,modulus", [(1e-4, "relaxed"), (1e4, "glassy")])
+def test_slow_and_fast_sliding_recover_westergaard(wtau, modulus):
+    # very slow / very fast sliding: the elastic partial-contact solution with E_inf / E0
+    # (peak pressure, approach, contact width) to 0.5 %
+    m = standard_solid()
+    E = (m.E_inf if modulus == "relaxed" else m.E0) / (1 - NU ** 2)
+    p = 0.3 * vr.westergaard_full_pressure(A, LAM, E)
+    sc, run = march(m, sine(512), speed_for(wtau), 8, pressure=p, periods=6, tol=1e-3)
+    w = vr.westergaard(p, A, LAM, E)
+    pr = sc.pressure()
+    assert pr.max() == pytest.approx(w["p_max"], rel=5e-3)
+    assert run.steady["penetration"] == pytest.approx(w["penetration"], rel=5e-3)
+    assert refined_contact_fraction(pr) == pytest.approx(w["contact_fraction"], rel=5e-3)
+    assert abs(run.steady["mu_hysteresis"]) < 1e-3
+
+
+def test_partial_contact_marching_vs_steady_state_and_energy():
+    # partial contact at w tau = 1: time-marcher -> steady-state solver within 0.5 % (dt error
+    # ~0.3 % at 64 steps per period); dissipated power (from the internal variables) equals
+    # friction force x speed within 0.5 %; grid points in contact identical
+    m = standard_solid()
+    v = speed_for(1.0)
+    p = 0.5 * vr.westergaard_full_pressure(A, LAM, m.E_inf / (1 - NU ** 2))
+    h = sine(128)
+    st = steady_state(m, h, LAM, v, poisson=NU, pressure=p)
+    sc, run = march(m, h, v, 64, pressure=p, tol=1e-4)
+    s = run.steady
+    assert run.steady_state_reached
+    assert s["mu_hysteresis"] == pytest.approx(st.mu_hysteresis, rel=5e-3)
+    assert s["power_dissipated"] == pytest.approx(s["power_friction"], rel=5e-3)
+    assert s["power_friction"] == pytest.approx(s["mu_hysteresis"] * p * v, rel=1e-9)
+    assert s["contact_fraction"] == pytest.approx(st.contact_fraction, abs=1.5 / 128)
+    assert s["penetration"] == pytest.approx(st.penetration, rel=5e-3)
+
+
+def test_penetration_control_and_interface_friction():
+    # penetration prescribed: mean pressure and friction match the steady-state solver (1 %);
+    # interface Coulomb friction adds on the inclined surface: (mu_h + mu_i)/(1 - mu_i mu_h)
+    m = standard_solid()
+    v = speed_for(1.0)
+    h = sine(128)
+    st = steady_state(m, h, LAM, v, poisson=NU, penetration=0.3 * A)
+    _, run = march(m, h, v, 64, penetration=0.3 * A, mu_i=0.1, tol=1e-4)
+    s = run.steady
+    assert s["p_mean"] == pytest.approx(st.p_mean, rel=1e-2)
+    assert s["mu_hysteresis"] == pytest.approx(st.mu_hysteresis, rel=1e-2)
+    last = run.steps[-1]
+    assert last.mu_total == pytest.approx((last.mu_hysteresis + 0.1) / (1 - 0.1 * last.mu_hysteresis), rel=1e-12)
+
+
+def test_hard_cases_vanishing_load_and_no_contact():
+    m = standard_solid()
+    v = speed_for(1.0)
+    p_star = vr.westergaard_full_pressure(A, LAM, m.E_inf / (1 - NU ** 2))
+    # vanishing load: a handful of points carry it, friction tiny but finite
+    _, run = march(m, sine(256), v, 16, pressure=1e-6 * p_star, periods=4, tol=1e-2)
+    s = run.steady
+    assert 0 < s["contact_fraction"] <= 4 / 256
+    assert abs(s["mu_hysteresis"]) < 1e-3
+    # penetration below the crest: no contact at all, zero pressure and friction
+    _, run = march(m, sine(64), v, 8, penetration=-0.1 * A, periods=2)
+    assert run.steady["p_mean"] == 0.0 and run.steady["mu_hysteresis"] == 0.0
+
+
+def test_reciprocating_motion_reverses_friction():
+    # sliding back: the hysteresis friction keeps opposing the motion (mu >= 0 on both strokes)
+    m = standard_solid()
+    v = speed_for(1.0)
+    p = 2 * vr.westergaard_full_pressure(A, LAM, m.E0)
+    T = 2 * np.pi * LAM / v
+    sc = SlidingContact(m, sine(32), LAM, dt=T / 256, motion=Motion("reciprocating", v, amplitude=LAM),
+                        poisson=NU, pressure=p)
+    sc.start()
+    rows = [sc.step() for _ in range(256)]
+    mus = np.array([r.mu_hysteresis for r in rows if abs(r.v) > 0.5 * v])
+    vs = np.array([r.v for r in rows if abs(r.v) > 0.5 * v])
+    assert (vs > 0).any() and (vs < 0).any()
+    assert mus.min() > 0
+
+
+def test_bad_input_and_no_convergence():
+    m = standard_solid()
+    with pytest.raises(InputError, match="^material"):
+        SlidingContact(PronyModel(0.0, [1e6], [1.0]), sine(16), LAM, dt=1e-3, pressure=1e5, start="relaxed")
+    with pytest.raises(InputError, match="^heights"):
+        SlidingContact(m, sine(15), LAM, dt=1e-3, pressure=1e5)
+    with pytest.raises(InputError, match="^pressure"):
+        SlidingContact(m, sine(16), LAM, dt=1e-3)
+    with pytest.raises(InputError, match="^dt"):
+        SlidingContact(m, sine(16), LAM, dt=-1.0, pressure=1e5)
+    with pytest.raises(InputError, match="^poisson"):
+        SlidingContact(m, sine(16), LAM, dt=1e-3, pressure=1e5, poisson=0.7)
+    with pytest.raises(InputError, match="^tol"):
+        SolverOptions(tol=0.0)
+    sc = SlidingContact(m, sine(256), LAM, dt=1e-3, pressure=1e3, options=SolverOptions(max_iter=2))
+    with pytest.raises(SimulationError, match="did not converge"):
+        sc.start()
