@@ -47,6 +47,8 @@ def main(argv=None) -> int:
     ap.add_argument("--ref-max", type=int, default=4096, help="largest N for the dense steady-state reference")
     ap.add_argument("--cg-tol", type=float, default=1e-8)
     ap.add_argument("--max-wall", type=float, default=300.0, help="stop a size after this many seconds")
+    ap.add_argument("--error-max-n", type=int, default=16384,
+                    help="above this N only one period is timed (no steady state, no error)")
     args = ap.parse_args(argv)
 
     m = standard_solid()
@@ -69,6 +71,15 @@ def main(argv=None) -> int:
         sc = SlidingContact(m, h, LAM, dt=LAM / v / args.steps_per_period, motion=Motion(speed=v), poisson=NU,
                             pressure=p, options=SolverOptions(tol=args.cg_tol, max_iter=20000), device=args.device)
         sc.start()                                   # compiles/warms up the kernels
+        if n > args.error_max_n:
+            t0 = time.perf_counter()
+            for _ in range(args.steps_per_period):
+                sc.step()
+            wall = time.perf_counter() - t0
+            its = (sc.iterations_total) / max(1, sc.steps)
+            print(f"{n:>7} {wall:>10.3f} {1e3 * wall / sc.steps:>9.2f} {its:>10.1f} {1:>7} {'-':>6} "
+                  f"{'(timing only)':>12}", flush=True)
+            continue
         t0 = time.perf_counter()
         run = run_to_steady(sc, args.steps_per_period, max_periods=args.max_periods, steady_tol=args.steady_tol,
                             max_wall_s=args.max_wall)

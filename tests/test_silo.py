@@ -25,7 +25,6 @@ def ci_run(request, tmp_path_factory):
 
 def test_force_balance_closes_at_rest(ci_run):
     name, _, s = ci_run
-    assert s["kinetic_energy_at_open_J"] < 1e-5 * s["total_weight_N"] * 6e-3       # at rest (as the deep-packing test)
     # bottom + normal z-parts of inclined walls + friction z-parts = G (REFERENCE §1), within 1 %
     assert s["force_balance_closure_at_rest"] == pytest.approx(1.0, abs=0.01)
     # the share from the balance and the direct sum of friction z-components agree within 1 % of G

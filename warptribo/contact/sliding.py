@@ -327,9 +327,9 @@ class SlidingContact:
         """Solve g = C p + g0 - D >= 0, p >= 0, p g = 0 with C = irfft(spec * rfft(.)).
 
         ``p_mean`` given: load control (D is the multiplier, returned); None: g0 already
-        contains -D. Works in place on ``self.p`` (warm start). Returns (D, iterations, residual).
+        contains -D. Works in place on ``self.p``. Returns (D, iterations, residual).
         """
-        wp, dev, n, K = self.wp, self.device, self.n, None
+        wp, n = self.wp, self.n
         from . import sliding_kernels as K
         opt = self.options
         self._put(self.g0, g0)

@@ -40,7 +40,7 @@ class Params:
     speed_max_mm_s: float = param(5e7, lo=0.0, lo_open=True, units="mm/s")
     speeds_per_decade: float = param(1.0, lo=0.1, hi=20.0)
     n_points: int = param(1024, lo=64, hi=1 << 20)
-    steps_per_period: int = param(128, lo=8)
+    steps_per_period: int = param(256, lo=8, doc="keep n_points/steps_per_period <= 2 cells per step")
     max_periods: int = param(12, lo=2)
     steady_tol: float = param(2e-3, lo=0.0, lo_open=True)
     steady_state_check: bool = param(True)

@@ -211,6 +211,23 @@ class ViewerApp:
         want = span / 10.0
         return min(SPEEDS, key=lambda s: abs(np.log(float(s.rstrip("x")) / max(want, 1e-9))))
 
+    @staticmethod
+    def _ke_args(d: dict, t_now: float):
+        """uPlot data and series for log10 KE vs t, with a vertical line at t_now (a spike series
+        clipped by the fixed y range; uPlot draws NaN at the bottom, so no NaN is sent)."""
+        t = d["t_s"]
+        y1 = np.log10(np.maximum(d["ke_trans_J"], 1e-16))
+        y2 = np.log10(np.maximum(d["ke_rot_J"], 1e-16))
+        lo = float(min(y1.min(), y2.min())) - 0.3
+        hi = float(max(y1.max(), y2.max())) + 0.3
+        i = int(np.clip(np.searchsorted(t, t_now), 0, len(t) - 1))
+        mark = np.full(len(t), lo - 100.0)
+        mark[i] = hi + 100.0
+        series = ({"label": "t [s]"}, {"label": "trans", "stroke": "#1f77b4", "width": 1.5},
+                  {"label": "rot", "stroke": "#ff7f0e", "width": 1.5},
+                  {"label": "now", "stroke": "#d62728", "width": 1})
+        return (t, y1, y2, mark), series, {"x": {"time": False}, "y": {"range": [lo, hi]}}
+
     def _make_plots(self) -> None:
         import viser.uplot as up  # noqa: F401  (types are plain dicts)
 
@@ -218,22 +235,17 @@ class ViewerApp:
         d = self.src.diagnostics()
         if d is not None and len(d["t_s"]) > 1:
             self._ke_data = d
-            t = d["t_s"]
-            y1 = np.maximum(d["ke_trans_J"], 1e-16)
-            y2 = np.maximum(d["ke_rot_J"], 1e-16)
-            mark = np.full(len(t), np.nan)
-            self._ke_plot = gui.add_uplot(
-                (t, y1, y2, mark),
-                ({"label": "t [s]"}, {"label": "KE trans [J]", "stroke": "#1f77b4", "width": 1.5},
-                 {"label": "KE rot [J]", "stroke": "#ff7f0e", "width": 1.5},
-                 {"label": "now", "stroke": "#d62728", "width": 0, "points": {"show": True, "size": 8}}),
-                title="kinetic energy", scales={"x": {"time": False}, "y": {"distr": 3}}, aspect=1.4)
+            data, series, scales = self._ke_args(d, 0.0)
+            self._ke_plot = gui.add_uplot(data, series, scales=scales, title="kinetic energy (log10 J)", aspect=1.4)
         z = self.profile.z_mid
+        x0 = self.src.positions(0)
+        self._p_mask = z <= float(x0[:, 2].max()) + 4 * self.r_mean     # strips up to the bed's top
+        z = z[self._p_mask]
         if len(z) > 1:
             series = [{"label": "z [m]"}, {"label": "p now [kPa]", "stroke": "#d62728", "width": 1.5}]
             data = [z, np.zeros(len(z))]
             for k, (name, arr) in enumerate(self.stored.items()):
-                series.append({"label": f"{name} [kPa]", "stroke": "#%02x%02x%02x" % tuple(colormaps.PALETTE[(k + 2) % 10]), "width": 1, "dash": [4, 3]})
+                series.append({"label": f"{name} [kPa]", "stroke": ("#2ca02c", "#9467bd", "#8c564b", "#17becf")[k % 4], "width": 1, "dash": [4, 3]})
                 order = np.argsort(arr[:, 0])
                 data.append(np.interp(z, arr[order, 0], arr[order, 1] / 1e3))
             self._p_plot = gui.add_uplot(tuple(np.asarray(a, np.float64) for a in data), tuple(series),
@@ -482,17 +494,15 @@ class ViewerApp:
                 d = self.src.diagnostics()
                 if d is not None:
                     self._ke_data = d
-            d = self._ke_data
-            tt = d["t_s"]
-            i = int(np.clip(np.searchsorted(tt, t), 0, len(tt) - 1))
-            mark = np.full(len(tt), np.nan)
-            mark[i] = max(d["ke_trans_J"][i], 1e-16)
-            self._ke_plot.data = (tt, np.maximum(d["ke_trans_J"], 1e-16), np.maximum(d["ke_rot_J"], 1e-16), mark)
+            data, _, scales = self._ke_args(self._ke_data, t)
+            self._ke_plot.data = data
+            if self.live:
+                self._ke_plot.scales = scales
         if self._p_plot is not None:
             _, point, f = self.src.pw(k)
             z, p = self.profile(point, f)
             old = self._p_plot.data
-            self._p_plot.data = (old[0], np.nan_to_num(p / 1e3)) + tuple(old[2:])
+            self._p_plot.data = (old[0], np.nan_to_num(p[self._p_mask] / 1e3)) + tuple(old[2:])
 
     def close(self) -> None:
         self._closed = True
