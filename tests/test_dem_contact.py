@@ -152,3 +152,28 @@ def test_kt_calibration_gives_equal_tangential_and_normal_times():
     t_t = tangential_collision_time(M / 2, LAW.kt, M, R, I)
     t_n = hertz_collision_time(M / 2, LAW.kn, 1.0)
     assert t_t / t_n == pytest.approx(1.0, abs=0.01)
+
+
+def test_stiffness_from_young_modulus_and_poisson_ratio():
+    """k_n = 0 takes k_n = (4/3) sqrt(R_eff) E_eff per contact (R_eff = R/2 for a pair, R on a wall)."""
+    from warptribo.dem.contact_law import hertz_stiffness
+    law = ContactLaw(kn=0.0, young=3.2e9, poisson=0.28)
+    e_eff = 3.2e9 / (2 * (1 - 0.28 ** 2))
+    res = run_impacts(ImpactSet([0.5], [0.5], 1.0, ()), R, RHO, law, 2e-7)
+    kn_pp, kn_pw = hertz_stiffness(R / 2, e_eff), hertz_stiffness(R, e_eff)
+    assert law.kn_pp(R, R) == pytest.approx(kn_pp) and law.kn_pw(R) == pytest.approx(kn_pw)
+    ref_pp = normal_impact(0.5, M / 2, kn_pp, law.gamma_n)
+    ref_pw = normal_impact(0.5, M, kn_pw, law.gamma_n)
+    assert res["pp_e_n"][0] == pytest.approx(ref_pp["e_n"], rel=5e-3)
+    assert res["pw_e_n"][0] == pytest.approx(ref_pw["e_n"], rel=5e-3)
+    assert res["pp_contact_time"][0] == pytest.approx(ref_pp["contact_time"], rel=0.01)
+
+
+def test_tangential_damping_dissipates_but_keeps_the_coulomb_limit():
+    angles = (20.0, 75.0)
+    plain = run_impacts(ImpactSet([], [], 1.0, angles), R, RHO, LAW, 5e-7)
+    damped = run_impacts(ImpactSet([], [], 1.0, angles), R, RHO, ContactLaw(gamma_t=2.0), 5e-7)
+    assert np.all(damped["ob_impulse_ratio"] <= 1 + 1e-9)               # |F_t| <= mu F_n always
+    assert damped["ob_impulse_ratio"][1] == pytest.approx(1.0, abs=1e-3)   # gross sliding unchanged
+    # while sticking, the damper drains the spring: less tangential rebound at the contact point
+    assert abs(damped["ob_vt_contact_after"][0]) < abs(plain["ob_vt_contact_after"][0])

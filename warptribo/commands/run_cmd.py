@@ -80,16 +80,21 @@ def main(args) -> int:
     short = {k: v for k, v in summary.items() if not isinstance(v, (list, dict))}
     print(json.dumps(short, indent=1))
     if live is not None:
-        import time
-
         live.finish(out)
         print(f"warptribo viewer: run finished; still serving {live.url} (Ctrl+C to stop)", flush=True)
         try:
-            while True:
-                time.sleep(3600)
+            serve_until_interrupted()
         finally:
             live.stop()
     return 0
+
+
+def serve_until_interrupted() -> None:
+    """Block until Ctrl+C (the viewer serves from its own threads)."""
+    import time
+
+    while True:
+        time.sleep(3600)
 
 
 def _record(out, path) -> None:

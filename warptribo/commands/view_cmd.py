@@ -11,8 +11,6 @@ def add_arguments(p):
 
 
 def main(args) -> int:
-    import time
-
     from ..errors import InputError
     from ..viewer import require
 
@@ -23,9 +21,10 @@ def main(args) -> int:
 
     server, app, url = serve(args.results, host=args.host, port=args.port)
     print(f"warptribo viewer: {url}  ({app.src.n} spheres, {app.src.n_frames} frames; Ctrl+C to stop)", flush=True)
+    from .run_cmd import serve_until_interrupted
+
     try:
-        while True:
-            time.sleep(3600)
+        serve_until_interrupted()
     finally:
         app.close()
         server.stop()

@@ -245,7 +245,8 @@ class ViewerApp:
             series = [{"label": "z [m]"}, {"label": "p now [kPa]", "stroke": "#d62728", "width": 1.5}]
             data = [z, np.zeros(len(z))]
             for k, (name, arr) in enumerate(self.stored.items()):
-                series.append({"label": f"{name} [kPa]", "stroke": ("#2ca02c", "#9467bd", "#8c564b", "#17becf")[k % 4], "width": 1, "dash": [4, 3]})
+                stroke = ("#2ca02c", "#9467bd", "#8c564b", "#17becf")[k % 4]
+                series.append({"label": f"{name} [kPa]", "stroke": stroke, "width": 1, "dash": [4, 3]})
                 order = np.argsort(arr[:, 0])
                 data.append(np.interp(z, arr[order, 0], arr[order, 1] / 1e3))
             self._p_plot = gui.add_uplot(tuple(np.asarray(a, np.float64) for a in data), tuple(series),
