@@ -74,7 +74,12 @@ def test_resume_with_other_parameters_is_refused(tmp_path):
 def test_slender_silo_wall_pressure_saturates_with_depth(tmp_path):
     """Janssen trend: the static wall-pressure gradient near the bottom is well below the
     gradient near the free surface (hydrostatic pressure would keep it constant)."""
-    s = run_scene("slender_silo", "ci", "cpu", tmp_path / "s", quiet=True)
+    # demo size (7000 spheres, fill ~35 d, 13.5 d wide), settled for 0.45 s at dt = 2e-5 s
+    with pytest.warns(UserWarning, match="t_n/50"):
+        s = run_scene("slender_silo", "demo", "cpu", tmp_path / "s",
+                      {"t_open_s": "0.45", "t_end_s": "0.46", "dt_s": "2e-5", "rest_window_steps": "5000",
+                       "frame_every_s": "0", "checkpoint_every_s": "0", "pressure_window_center_s": "0.455",
+                       "pressure_window_steps": "200"}, quiet=True)
     with h5py.File(tmp_path / "s" / "results.h5") as h5:
         z, p = h5["arrays/pressure/rest_vertical_4d"][...].T
     top = s["fill_height_m"]

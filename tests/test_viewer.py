@@ -151,3 +151,80 @@ def test_browser_draws_scene_and_plays(hopper_live):
     finally:
         app.close()
         server.stop()
+
+
+def test_view_cli_serves_http(hopper_live):
+    import subprocess
+    import sys
+    import urllib.request
+
+    out, _, _ = hopper_live
+    proc = subprocess.Popen([sys.executable, "-m", "warptribo.cli", "view", str(out), "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        url, t0 = None, time.time()
+        while url is None and time.time() - t0 < 60:
+            line = proc.stdout.readline()
+            if not line:
+                break
+            if line.startswith("warptribo viewer: http://"):
+                url = line.split()[2]
+        assert url is not None and url.startswith("http://127.0.0.1:"), "no URL printed"
+        with urllib.request.urlopen(url, timeout=10) as r:
+            assert r.status == 200 and b"<html" in r.read(2000).lower()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def test_view_cli_bad_input(tmp_path, capsys):
+    import h5py
+
+    from warptribo.cli import main
+
+    assert main(["view", str(tmp_path)]) == 2
+    assert "no results.h5" in capsys.readouterr().err
+    with h5py.File(tmp_path / "results.h5", "w") as f:      # a result without frames (lubrication, say)
+        f.create_group("series")
+    assert main(["view", str(tmp_path)]) == 2
+    assert "no stored frames" in capsys.readouterr().err
+    assert main(["view", str(tmp_path), "--port", "70000"]) == 2
+
+
+def test_run_cli_view_and_record_wiring(hopper_live, tmp_path, monkeypatch, capsys):
+    """`run --view --record`: the live viewer is passed to run_scene as an observer and told of
+    every frame, serves the finished folder afterwards, and the recording is written."""
+    import h5py
+
+    import warptribo.runner
+    from warptribo.cli import main
+    from warptribo.commands import run_cmd
+
+    out, _, _ = hopper_live
+    seen = {}
+
+    class Frames:
+        def __init__(self, h5):
+            self.h5 = h5
+
+    def fake_run_scene(scene, preset, device, out_dir, overrides, quiet=False, options=None, observers=None):
+        seen["observers"] = list(observers or [])
+        with h5py.File(out / "results.h5", "r") as h5:
+            fr = Frames(h5)
+            for k in range(h5["frames/time"].shape[0]):
+                for ob in observers:
+                    ob.on_frame(fr, k)
+            time.sleep(0.6)
+        return {"status": "ok", "scene": scene}
+
+    monkeypatch.setattr(warptribo.runner, "run_scene", fake_run_scene)
+    monkeypatch.setattr(run_cmd, "serve_until_interrupted", lambda: None)
+    rrd = tmp_path / "run.rrd"
+    assert main(["run", "hopper", "-p", "ci", "-o", str(out), "-q", "--view", "--view-port", "0",
+                 "--record", str(rrd)]) == 0
+    (lv,) = seen["observers"]
+    assert lv.calls == 26 and lv.app.src is not None and lv.app.src.n_frames == 26
+    text = capsys.readouterr().out
+    assert "warptribo viewer: http://127.0.0.1:" in text and "still serving" in text
+    assert rrd.exists() and rrd.stat().st_size > 10_000
+    assert main(["run", "hopper", "--record", str(tmp_path / "x.txt")]) == 2

@@ -401,8 +401,10 @@ def _plots(r: _Run, data: dict, profiles: dict, out: dict) -> None:
             ax.set_title(f"discharge rate {out['discharge_rate_kg_s']:.3g} kg/s")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("discharged mass [kg]")
+    z_top = min(r.c.height, out["fill_height_m"] + 3 * r.d)
     with figure(ctx.plot_path("wall_pressure"), 1, 2, size=(10, 4.2)) as (fig, ax):
         for k, phase in enumerate(("rest", "discharge")):
+            ax[k].set_ylim(0, z_top)
             for key, prof in profiles.items():
                 if key.startswith(phase) and prof["z_m"]:
                     ax[k].plot(np.asarray(prof["pressure_Pa"]) / 1e3, prof["z_m"], label=key[len(phase) + 1:])
