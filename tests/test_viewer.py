@@ -136,6 +136,8 @@ def test_browser_draws_scene_and_plays(hopper_live):
                 assert colored >= 300, f"3-D scene looks empty: {colored} coloured, {diff} non-background pixels"
                 k0 = _frame_in_page(page)
                 assert k0 == 0
+                # the panel's two plots (kinetic energy, wall pressure profile) are there
+                assert page.evaluate("() => document.querySelectorAll('.uplot').length") == 2
                 drawn = app.drawn
                 # default speed plays the 26 frames in about 10 s (0.05x of 0.5 s simulated)
                 page.get_by_role("button", name="Play").click()

@@ -84,6 +84,8 @@ def main(args) -> int:
         print(f"warptribo viewer: run finished; still serving {live.url} (Ctrl+C to stop)", flush=True)
         try:
             serve_until_interrupted()
+        except KeyboardInterrupt:
+            print("warptribo viewer: stopped")
         finally:
             live.stop()
     return 0

@@ -25,6 +25,9 @@ def main(args) -> int:
 
     try:
         serve_until_interrupted()
+    except KeyboardInterrupt:
+        print("warptribo viewer: stopped")
     finally:
         app.close()
         server.stop()
+    return 0

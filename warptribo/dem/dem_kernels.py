@@ -52,6 +52,22 @@ def bin_particles(x: wp.array(dtype=wp.vec3d), active: wp.array(dtype=wp.int32),
         wp.atomic_max(err, 0, ERR_OVERFLOW_CELL)
 
 
+@wp.func
+def carry_history(ids: wp.array(dtype=wp.int32), n: int, old_ids: wp.array(dtype=wp.int32), n_old: int,
+                  old_hist: wp.array(dtype=wp.vec3d), hist: wp.array(dtype=wp.vec3d), base: int, sst: int):
+    """Copy each contact's tangential spring from the old (sorted) slot list to the new one by
+    a merge on partner id; partners new to the list start with a zero spring."""
+    k = int(0)
+    for a in range(n):
+        j = ids[base + a * sst]
+        while k < n_old and old_ids[base + k * sst] < j:
+            k += 1
+        h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
+        if k < n_old and old_ids[base + k * sst] == j:
+            h = old_hist[base + k * sst]
+        hist[base + a * sst] = h
+
+
 @wp.kernel
 def build_neighbors(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float64),
                     active: wp.array(dtype=wp.int32),
@@ -101,17 +117,7 @@ def build_neighbors(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp.float
             b -= 1
         nbr[base + (b + 1) * sst] = key
     count[i] = n
-    # carry the tangential history over from the old (sorted) list by a merge
-    no = old_count[i]
-    k = int(0)
-    for a in range(n):
-        j = nbr[base + a * sst]
-        while k < no and old_nbr[base + k * sst] < j:
-            k += 1
-        h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-        if k < no and old_nbr[base + k * sst] == j:
-            h = old_hist[base + k * sst]
-        hist[base + a * sst] = h
+    carry_history(nbr, n, old_nbr, old_count[i], old_hist, hist, base, sst)
 
 
 @wp.func
@@ -172,16 +178,7 @@ def build_wall_candidates(x: wp.array(dtype=wp.vec3d), radius: wp.array(dtype=wp
             else:
                 wp.atomic_max(err, 0, ERR_OVERFLOW_WALL)
     count[i] = n
-    no = old_count[i]
-    k = int(0)
-    for a in range(n):
-        w = wc[base + a * sst]
-        while k < no and old_wc[base + k * sst] < w:
-            k += 1
-        h = wp.vec3d(wp.float64(0.0), wp.float64(0.0), wp.float64(0.0))
-        if k < no and old_wc[base + k * sst] == w:
-            h = old_hist[base + k * sst]
-        hist[base + a * sst] = h
+    carry_history(wc, n, old_wc, old_count[i], old_hist, hist, base, sst)
 
 
 @wp.func
