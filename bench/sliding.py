@@ -49,6 +49,9 @@ def main(argv=None) -> int:
     ap.add_argument("--max-wall", type=float, default=300.0, help="stop a size after this many seconds")
     ap.add_argument("--error-max-n", type=int, default=16384,
                     help="above this N only one period is timed (no steady state, no error)")
+    ap.add_argument("--2d", dest="two_d", type=int, nargs="*", default=None, metavar="N",
+                    help="also time one period of a 2-D egg-box surface on N x N grids (e.g. 128 256 512 1024); "
+                         "no dense reference exists there, so no error column")
     args = ap.parse_args(argv)
 
     m = standard_solid()
@@ -90,7 +93,33 @@ def main(argv=None) -> int:
         print(f"{n:>7} {per:>10.3f} {1e3 * wall / sc.steps:>9.2f} {its:>10.1f} {run.periods:>7} "
               f"{str(run.steady_state_reached):>6} {mu:>12.6e} {mu_ref:>12.6e} {mu / mu_ref - 1:>9.2e} "
               f"{nref:>6} {t_ref:>7.2f}", flush=True)
+    if args.two_d:
+        bench_2d(args, m, v)
     return 0
+
+
+def bench_2d(args, m, v):
+    """One timed period of A cos(kx x) cos(ky y) (lambda_x = lambda_y = 200 um) at 0.1 p*_1D."""
+    p = 0.1 * vr.westergaard_full_pressure(A, LAM, m.E_inf / (1 - NU ** 2))
+    print(f"# 2-D egg-box, partial contact, p = {p:.4g} Pa, {args.steps_per_period} steps/period")
+    print(f"{'N x N':>11} {'s/period':>10} {'ms/step':>9} {'CG it/step':>10} {'contact':>8} {'mu':>12}")
+    for n in args.two_d:
+        X, Y = np.meshgrid(np.arange(n) / n, np.arange(n) / n)
+        h = A * np.cos(2 * np.pi * X) * np.cos(2 * np.pi * Y)
+        sc = SlidingContact(m, h, LAM, width=LAM, dt=LAM / v / args.steps_per_period, motion=Motion(speed=v),
+                            poisson=NU, pressure=p, options=SolverOptions(tol=args.cg_tol, max_iter=20000),
+                            device=args.device)
+        sc.start()
+        t0 = time.perf_counter()
+        r = None
+        for _ in range(args.steps_per_period):
+            r = sc.step()
+            if time.perf_counter() - t0 > args.max_wall:
+                break
+        wall = time.perf_counter() - t0
+        per = wall * args.steps_per_period / sc.steps
+        print(f"{n:>5} x {n:<5} {per:>10.3f} {1e3 * wall / sc.steps:>9.2f} {sc.iterations_total / (sc.steps + 1):>10.1f} "
+              f"{r.contact_fraction:>8.3f} {r.mu_hysteresis:>12.4e}", flush=True)
 
 
 if __name__ == "__main__":

@@ -76,6 +76,22 @@ def test_thesis_interface_case_ci(tmp_path):
 def test_cylinder_scene_ci(tmp_path):
     s = run_scene("cylinder_rigid", "ci", out_dir=tmp_path / "cyl", quiet=True,
                   overrides={"material": "standard_solid", "speed_min_mm_s": "0.1", "speed_max_mm_s": "100"})
-    mus = [v["mu_hysteresis"] for v in s["speeds"].values()]
+    mus = [s[k]["mu_hysteresis"] for k in s["speed_labels"]]
     assert all(m > 0 for m in mus)
     assert s["load_N_per_m"] > 0
+
+
+def test_topo3d_scene_ci(tmp_path):
+    # 2-D synthetic topography (16 x 16, coarse): runs, partial contact, finite friction
+    s = run_scene("topo3d_smooth", "ci", out_dir=tmp_path / "topo", quiet=True)
+    r = s[s["run_labels"][0]]
+    assert 0 < r["contact_fraction"] < 1
+    assert r["steady_state_reached"] is True
+
+
+def test_ball_scene_ci(tmp_path):
+    # reciprocating ball, 3-D, coarse: friction opposes the motion on average; GT ratio reported
+    s = run_scene("ball_reciprocating", "ci", out_dir=tmp_path / "ball", quiet=True)
+    r = s[s["speed_labels"][0]]
+    assert r["mu_hysteresis"] > 0 and r["contact_radius_um"] > 0
+    assert r["ratio_to_greenwood_tabor"] > 0

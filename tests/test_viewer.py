@@ -127,7 +127,7 @@ def test_browser_draws_scene_and_plays(hopper_live):
     try:
         assert url.startswith("http://127.0.0.1:")
         with sync_playwright() as pw:
-            ctx, page = launch(pw, (1200, 800))
+            ctx, page = launch(pw, (1000, 700))
             try:
                 page.goto(url)
                 diff, colored = wait_drawn(page, min_colored=300, timeout_s=40)
@@ -140,7 +140,7 @@ def test_browser_draws_scene_and_plays(hopper_live):
                 assert page.evaluate("() => document.querySelectorAll('.uplot').length") == 2
                 drawn = app.drawn
                 # default speed plays the 26 frames in about 10 s (0.05x of 0.5 s simulated)
-                page.get_by_role("button", name="Play").click()
+                page.get_by_role("button", name="Play").click(force=True)   # no wait for a "stable" page
                 t0 = time.time()
                 k1 = k0
                 while time.time() - t0 < 15 and k1 < 3:

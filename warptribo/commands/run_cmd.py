@@ -80,7 +80,11 @@ def main(args) -> int:
     short = {k: v for k, v in summary.items() if not isinstance(v, (list, dict))}
     print(json.dumps(short, indent=1))
     if live is not None:
-        live.finish(out)
+        if not live.finish(out):
+            print("warptribo viewer: this run stored no frames (only DEM container scenes do, with "
+                  "frame_every_s > 0); viewer closed", flush=True)
+            live.stop()
+            return 0
         print(f"warptribo viewer: run finished; still serving {live.url} (Ctrl+C to stop)", flush=True)
         try:
             serve_until_interrupted()

@@ -1,6 +1,7 @@
 """Time-marching viscoelastic sliding contact of a rigid periodic profile on rubber.
 
-Model (plane strain, 1-D profile, periodic with period ``L`` in the sliding direction x):
+Model (1-D profile in plane strain, periodic with period ``L`` in the sliding direction x; or a
+2-D surface ``(ny, nx)`` periodic over ``L`` x ``W``, 3-D contact, sliding along x):
 
 * A rigid indenter with height profile ``h(xi)`` (heights grow towards the rubber, so the
   crests are the highest points) slides over a linear viscoelastic half-space. Its position
@@ -14,7 +15,8 @@ Model (plane strain, 1-D profile, periodic with period ``L`` in the sliding dire
 
   with either the mean pressure ``mean(p)`` prescribed (``D`` is then an output) or ``D``.
 * Rubber: for Fourier mode ``k`` the elastic half-space compliance is ``u_k = 2/(|k| E*) p_k``
-  (E* = E/(1 - nu^2), Johnson, Contact Mechanics, ch. 2). With a Prony material and a constant
+  (E* = E/(1 - nu^2), Johnson, Contact Mechanics, ch. 2); for a 2-D surface the same with the
+  wavevector length ``|q|`` (3-D half-space). With a Prony material and a constant
   Poisson ratio the pressure of mode ``k`` is the hereditary integral of the "strain"
   ``eps_k = |k| u_k / 2`` with the plane-strain relaxation modulus
   ``E*(t) = E*_inf + sum_i E*_i exp(-t/tau_i)``: ``p_k = E*_inf eps_k + sum_i sigma_ik`` with
@@ -150,9 +152,17 @@ def check_material(material: PronyModel, field_name: str = "material") -> None:
 
 
 def check_profile(heights, length: float):
-    h = np.asarray(heights, dtype=float).reshape(-1)
-    if h.size < 8 or h.size % 2:
-        raise InputError(f"heights: need an even number of points >= 8, got {h.size}")
+    """Heights as a float array: 1-D (n,) with n even >= 8, or 2-D (ny, nx), both even, nx >= 8."""
+    h = np.asarray(heights, dtype=float)
+    if h.ndim == 1:
+        if h.size < 8 or h.size % 2:
+            raise InputError(f"heights: need an even number of points >= 8, got {h.size}")
+    elif h.ndim == 2:
+        ny, nx = h.shape
+        if nx < 8 or nx % 2 or ny < 2 or ny % 2:
+            raise InputError(f"heights: a 2-D surface needs an even nx >= 8 and an even ny >= 2, got {h.shape}")
+    else:
+        raise InputError(f"heights: expected a 1-D profile or a 2-D surface (ny, nx), got {h.ndim} dimensions")
     if not np.all(np.isfinite(h)):
         raise InputError("heights: contain NaN or infinite values")
     if not (math.isfinite(length) and length > 0):
@@ -182,21 +192,33 @@ def mode_weights(n: int) -> np.ndarray:
 class SlidingContact:
     """Time-marching solver (see the module docstring).
 
-    ``heights``: ``N`` samples of one period of the indenter profile at ``x_j = j L / N`` [m];
-    ``length``: the period ``L`` [m]; ``material``: a :class:`PronyModel` (already at the
+    ``heights``: ``N`` samples of one period of the indenter profile at ``x_j = j L / N`` [m],
+    or a 2-D array ``(ny, nx)`` over ``length`` x ``width`` (rows along x, sliding along x;
+    ``width`` defaults to square cells); ``length``: the period ``L`` [m]; ``material``: a :class:`PronyModel` (already at the
     temperature wanted); ``poisson``: constant Poisson ratio; exactly one of ``pressure``
     (mean pressure, Pa) and ``penetration`` (approach D, m); ``dt``: time step [s];
     ``interface_mu``: interface Coulomb coefficient; ``start``: ``instant`` or ``relaxed``
-    (see :meth:`start`); ``device``: Warp device name.
+    (see :meth:`start`); ``shape_fn``: optional ``s -> (h(x - s), dh/dx(x - s))`` on the grid
+    (flat or shaped like ``heights``) used instead of the Fourier shift, e.g. for a ball cap
+    whose periodic extension has kinks; ``device``: Warp device name.
     """
 
-    def __init__(self, material: PronyModel, heights, length: float, *, dt: float,
+    def __init__(self, material: PronyModel, heights, length: float, *, dt: float, width: float | None = None,
                  motion: Motion | None = None, poisson: float = 0.5, pressure: float | None = None,
                  penetration: float | None = None, interface_mu: float = 0.0,
-                 options: SolverOptions | None = None, start: str = "instant", device: str = "cpu"):
+                 options: SolverOptions | None = None, start: str = "instant", shape_fn=None,
+                 device: str = "cpu"):
         check_material(material)
-        self.h = check_profile(heights, length)
+        self.h2 = check_profile(heights, length)
+        self.h = self.h2.reshape(-1)
         self.L = float(length)
+        if self.h2.ndim == 2:
+            ny, nx = self.h2.shape
+            self.W = float(width) if width is not None else self.L * ny / nx
+            if not (math.isfinite(self.W) and self.W > 0):
+                raise InputError(f"width: must be finite and > 0, got {width!r}")
+        else:
+            self.W = None
         if not (-1.0 < poisson <= 0.5):
             raise InputError(f"poisson: {poisson!r} is out of range; allowed: > -1 and <= 0.5")
         if (pressure is None) == (penetration is None):
@@ -212,6 +234,7 @@ class SlidingContact:
         if start not in ("instant", "relaxed"):
             raise InputError(f"start: {start!r} is not allowed; allowed: 'instant', 'relaxed'")
         self.start_mode = start
+        self.shape_fn = shape_fn
         if start == "relaxed" and material.E_inf <= 0:
             raise InputError("material: a relaxed start needs a relaxed modulus E_inf > 0 "
                              f"(got {material.E_inf:g} Pa); use start='instant'")
@@ -234,14 +257,30 @@ class SlidingContact:
         wp, dev = self.wp, self.device
         n = self.h.size
         self.n = n
-        self.nm = n // 2 + 1
-        self.k = wavenumbers(n, self.L)
+        self.shape = self.h2.shape
+        nx = self.shape[-1]
+        kx = wavenumbers(nx, self.L)
+        if self.h2.ndim == 1:
+            self.mshape = (nx // 2 + 1,)
+            self.k = kx                                          # sliding-direction wavenumber
+            q = np.abs(kx)
+            wm = mode_weights(nx)
+        else:
+            ny = self.shape[0]
+            ky = 2 * np.pi * np.fft.fftfreq(ny, d=self.W / ny)
+            KX, KY = np.meshgrid(kx, ky)
+            self.mshape = KX.shape
+            self.k = KX.reshape(-1)
+            q = np.hypot(KX, KY).reshape(-1)
+            wm = np.tile(mode_weights(nx), ny)
+        self.nm = int(np.prod(self.mshape))
+        self.q = q
         c = np.zeros(self.nm)
-        c[1:] = 2.0 / self.k[1:]
+        c[q > 0] = 2.0 / q[q > 0]                     # half-space: u_q = 2/(|q| E*) p_q (2-D and 3-D)
         self.c = c                                   # compliance per unit modulus
         self.hmax = float(self.h.max())
         self.hrange = float(np.ptp(self.h))
-        self.hhat = sfft.rfft(self.h)
+        self.hhat = self._fwd(self.h)
         s = 1.0 / (1.0 - self.nu ** 2)
         self.Einf = self.material.E_inf * s
         self.Ei = np.asarray(self.material.E, dtype=float) * s
@@ -269,7 +308,7 @@ class SlidingContact:
         self.arm_a_w = arr(self.arm_a if self.nt else [0.0])
         self.arm_g_w = arr(self.arm_g if self.nt else [0.0])
         self.arm_eta = arr(self.Ei * self.tau if self.nt else [1.0])
-        self.wm = mode_weights(n)
+        self.wm = wm
         self.time = 0.0
         self.steps = 0
         self.iterations_total = 0
@@ -312,15 +351,22 @@ class SlidingContact:
         else:
             a.assign(np.ascontiguousarray(values, dtype=float))
 
+    def _fwd(self, x) -> np.ndarray:
+        """Flat real field -> flat rfft(n) modes."""
+        return sfft.rfftn(np.asarray(x).reshape(self.shape)).reshape(-1)
+
+    def _inv(self, X) -> np.ndarray:
+        """Flat rfft(n) modes -> flat real field."""
+        return sfft.irfftn(np.asarray(X).reshape(self.mshape), s=self.shape).reshape(-1)
+
     def _apply(self, src, dst, spec):
         """dst = irfft(spec * rfft(src)) (the FFT-diagonal operator; FFT on the host)."""
-        v = sfft.irfft(spec * sfft.rfft(self._host(src)), n=self.n)
-        self._put(dst, v)
+        self._put(dst, self._inv(spec * self._fwd(self._host(src))))
 
     def shifted_profile(self, s: float):
-        """(h(x - s), h'(x - s)) on the grid, by an exact Fourier phase shift."""
+        """(h(x - s), dh/dx(x - s)) on the grid, by an exact Fourier phase shift."""
         ph = self.hhat * np.exp(-1j * self.k * s)
-        return sfft.irfft(ph, n=self.n), sfft.irfft(1j * self.k * ph, n=self.n)
+        return self._inv(ph), self._inv(1j * self.k * ph)
 
     # -- the constrained contact solve (Polonsky–Keer CG) --------------------------------
     def _solve_contact(self, spec: np.ndarray, g0: np.ndarray, p_mean: float | None):
@@ -348,7 +394,7 @@ class SlidingContact:
             if gg.max() <= 0:       # no contact at all
                 self._put(self.p, np.zeros(n))
                 return 0.0, 0, 0.0
-            self._put(self.p, np.maximum(gg, 0.0) * self.Eeff * self.k[1])
+            self._put(self.p, np.maximum(gg, 0.0) * self.Eeff * 2 * np.pi / self.L)
         delta = 0.0
         G_old = 1.0
         shift = 0.0
@@ -407,7 +453,7 @@ class SlidingContact:
                 break
         # final residual with the final pressure
         p = self._host(self.p)
-        u = sfft.irfft(spec * sfft.rfft(p), n=n) + np.asarray(g0)
+        u = self._inv(spec * self._fwd(p)) + np.asarray(g0)
         on = p > 0
         D = float(u[on].mean()) if (load and on.any()) else 0.0
         gap = u - D
@@ -428,6 +474,12 @@ class SlidingContact:
         return eps
 
     def _target(self, s: float):
+        if self.shape_fn is not None:                  # exact shifted shape from the caller
+            hs, slope = self.shape_fn(s)
+            hs = np.asarray(hs, dtype=float).reshape(-1)
+            slope = np.asarray(slope, dtype=float).reshape(-1)
+            f = hs - self.hmax
+            return f, slope
         hs, slope = self.shifted_profile(s)
         f = hs - self.hmax
         return f, slope
@@ -455,7 +507,7 @@ class SlidingContact:
         D, it, res = self._solve_contact(spec, g0, self.p_target)
         if self.control == "penetration":
             D = self.D_target
-        P = sfft.rfft(self._host(self.p))
+        P = self._fwd(self._host(self.p))
         eps = self._eps_from(P, np.zeros_like(P), E0)
         if self.start_mode == "relaxed" or not self.nt:
             for a in (self.sig_re, self.sig_im):
@@ -482,12 +534,12 @@ class SlidingContact:
         f, slope = self._target(s1)
         H = self._host(self.H_re) + 1j * self._host(self.H_im)
         spec = self.c / self.Eeff
-        uh = sfft.irfft(-spec * H, n=self.n)
+        uh = self._inv(-spec * H)
         g0 = uh - f if self.control == "pressure" else uh - f - self.D_target
         D, it, res = self._solve_contact(spec, g0, self.p_target)
         if self.control == "penetration":
             D = self.D_target
-        P = sfft.rfft(self._host(self.p))
+        P = self._fwd(self._host(self.p))
         eps = self._eps_from(P, H, self.Eeff)
         self._put(self.en_re, eps.real); self._put(self.en_im, eps.imag)
         if self.nt:
@@ -521,13 +573,13 @@ class SlidingContact:
         return StepResult(self.time, s, v, p_mean, D, mu_h, mu_t, nc / n, power_f, diss, it, res)
 
     def pressure(self) -> np.ndarray:
-        """Current pressure on the rubber grid x_j = j L / N [Pa]."""
-        return np.array(self._host(self.p))
+        """Current pressure on the rubber grid x_j = j L / N (shape of the heights) [Pa]."""
+        return np.array(self._host(self.p)).reshape(self.shape)
 
     def displacement(self) -> np.ndarray:
         """Current surface displacement (mean zero) on the rubber grid [m]."""
         eps = self._host(self.eo_re) + 1j * self._host(self.eo_im)   # latest strain (swapped in)
-        return sfft.irfft(self.c * eps, n=self.n)
+        return self._inv(self.c * eps).reshape(self.shape)
 
 
 # --------------------------------------------------------------------------------------

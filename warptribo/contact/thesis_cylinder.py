@@ -112,6 +112,7 @@ def run(p: Params, ctx) -> dict:
     k = int(np.argmax(mu))
     corr = float(np.corrcoef(np.log(np.maximum(mu, 1e-12)), np.log(td))[0, 1]) if len(mu) > 2 else None
     return {"load_N_per_m": load, "cell_length_um": L * 1e6, "n_points": n, "steps_per_period": p.steps_per_period,
-            "material_terms": m.n_terms, "speeds": {f"{r['speed_mm_s']:.3g}mm_s": r for r in rows},
+            "material_terms": m.n_terms, **{f"v{r['speed_mm_s']:.3g}mm_s": r for r in rows},
+            "speed_labels": [f"v{r['speed_mm_s']:.3g}mm_s" for r in rows],
             "mu_max": float(mu[k]), "f_at_mu_max_Hz": float(fs[k]), "f_at_tan_delta_max_Hz": float(fs[int(np.argmax(td))]),
             "log_correlation_mu_tan_delta": corr, "mu_over_tan_delta": (mu / td).tolist()}

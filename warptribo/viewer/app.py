@@ -121,10 +121,11 @@ class ViewerApp:
             self.src = source
             self._build()
         self.show(0, force=True)
-        threading.Thread(target=self._playback, name="viewer-playback", daemon=True).start()
+        self._player = threading.Thread(target=self._playback, name="viewer-playback", daemon=True)
+        self._player.start()
 
     def _build(self) -> None:
-        src, gui, scene = self.src, self.server.gui, self.server.scene
+        src, gui = self.src, self.server.gui
         n = src.n
         self.r_mean = float(np.mean(src.radius))
         self.lo, self.hi = src.bounds()
@@ -181,7 +182,10 @@ class ViewerApp:
             self._make_plots()
 
         # scene nodes that do not change per frame
-        self.sphere_mesh = unit_sphere(10, 16) if n <= 5000 else unit_sphere(6, 10)
+        # triangles per sphere: 288 up to 5,000 spheres, 100 up to 20,000, 48 beyond (viser's
+        # level of detail thins them further with distance)
+        self.sphere_mesh = (unit_sphere(10, 16) if n <= 5000 else
+                            unit_sphere(6, 10) if n <= 20000 else unit_sphere(4, 8))
         self.cyl_mesh = unit_cylinder(8)
         self._particles = None
         self._particle_kind = None
@@ -196,8 +200,8 @@ class ViewerApp:
         def redraw(_):
             self.show(self.frame, force=True)
 
-        for h in (self.g_draw, self.g_color, self.g_cmap, self.g_lock, self.g_size, self.g_walls, self.g_opacity, self.g_cut,
-                  self.g_cut_at, self.g_pp, self.g_pw, self.g_thr, self.g_width):
+        for h in (self.g_draw, self.g_color, self.g_cmap, self.g_lock, self.g_size, self.g_walls,
+                  self.g_opacity, self.g_cut, self.g_cut_at, self.g_pp, self.g_pw, self.g_thr, self.g_width):
             h.on_update(redraw)
         self.g_play.on_click(lambda _: self.toggle_play())
         self.g_cams.on_click(lambda ev: self.camera(ev.target.value, ev.client))
@@ -229,8 +233,6 @@ class ViewerApp:
         return (t, y1, y2, mark), series, {"x": {"time": False}, "y": {"range": [lo, hi]}}
 
     def _make_plots(self) -> None:
-        import viser.uplot as up  # noqa: F401  (types are plain dicts)
-
         gui = self.server.gui
         d = self.src.diagnostics()
         if d is not None and len(d["t_s"]) > 1:
@@ -258,7 +260,8 @@ class ViewerApp:
         c, e = (self.center, self.extent) if preset == "all" else (self.bed_center, self.bed_extent)
         dist = (1.9 if preset == "all" else 1.35) * e
         offs = {"front": (0.0, -dist, 0.0), "side": (dist, 0.0, 0.0), "top": (0.0, -1e-3 * e, dist),
-                "iso": (0.75 * dist, -0.95 * dist, 0.35 * dist), "all": (0.75 * dist, -0.95 * dist, 0.35 * dist)}[preset]
+                "iso": (0.75 * dist, -0.95 * dist, 0.35 * dist),
+                "all": (0.75 * dist, -0.95 * dist, 0.35 * dist)}[preset]
         return tuple(c + np.array(offs)), tuple(c), (0.0, 0.0, 1.0)
 
     def _set_initial_camera(self, preset: str) -> None:
@@ -406,8 +409,8 @@ class ViewerApp:
             if self._particles is not None and self._particle_kind == "spheres":
                 self._particles.remove()
             self._particles = scene.add_point_cloud("/particles", pos[vis], colors[vis],
-                                                    point_size=2 * self.r_mean * float(self.g_size.value), point_shape="circle",
-                                                    precision="float32")
+                                                    point_size=2 * self.r_mean * float(self.g_size.value),
+                                                    point_shape="circle", precision="float32")
             self._particle_kind = "points"
 
         self._draw_walls(k)
@@ -477,9 +480,9 @@ class ViewerApp:
             return
         pp, pw, fmax = force_segments(self.src, k, pos, float(self.g_thr.value))
         self.g_fmax.value = f"{fmax:.3g} N"
-        pairs_vis = True
-        for name, want, (a, b, f), color in (("/forces/pp", want_pp, pp, PP_COLOR), ("/forces/pw", want_pw, pw, PW_COLOR)):
-            if want and pairs_vis:
+        for name, want, (a, b, f), color in (("/forces/pp", want_pp, pp, PP_COLOR),
+                                             ("/forces/pw", want_pw, pw, PW_COLOR)):
+            if want:
                 # respect the cut: keep lines whose start lies in the shown part
                 keep = self._visible(a, np.ones(len(a), bool))
                 self._cylinders(name, a[keep], b[keep], f[keep], fmax, color)
@@ -506,8 +509,12 @@ class ViewerApp:
             self._p_plot.data = (old[0], np.nan_to_num(p[self._p_mask] / 1e3)) + tuple(old[2:])
 
     def close(self) -> None:
+        """Stop playback (call before stopping the server)."""
         self._closed = True
         self.playing = False
+        player = getattr(self, "_player", None)
+        if player is not None and player is not threading.current_thread():
+            player.join(timeout=2.0)
 
 
 def serve(results_dir, host: str = "127.0.0.1", port: int = 8080, verbose: bool = True):

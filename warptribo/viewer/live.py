@@ -60,17 +60,19 @@ class LiveViewer:
                 self.app._status.content = f"viewer error: {type(exc).__name__}: {exc}"
                 self._drawn_to = n
 
-    def finish(self, out_dir) -> None:
-        """The run is over (its results.h5 is closed): replay the finished folder."""
+    def finish(self, out_dir) -> bool:
+        """The run is over (its results.h5 is closed): replay the finished folder. False when the
+        result has no frames (not a DEM container scene, or frame_every_s = 0)."""
         self._stop = True
         self._wake.set()
         self._thread.join(timeout=5)
         try:
             src = FrameSource.open(out_dir)
         except Exception:
-            return
+            return False
         self.app.live = False
         self.app.attach(src)
+        return True
 
     def stop(self) -> None:
         self._stop = True
