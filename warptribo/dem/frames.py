@@ -107,7 +107,8 @@ class FrameWriter:
         self._append(self.pw_off, np.array([self.pw_off[f] + len(wc["particle"])]))
 
     def snapshot_plot(self, path, n_panels: int = 4) -> None:
-        """Banded flow pattern: a slab through the middle (|y| < 1.5 d) at a few times."""
+        """Flow pattern in a slab through the middle (|y| < 1.5 d) at a few times: initial-height
+        bands, speed and angular speed."""
         from ..plotting import figure
 
         bands = self.h5["arrays"]["bands"][...] if "arrays" in self.h5 and "bands" in self.h5["arrays"] else None
@@ -122,14 +123,27 @@ class FrameWriter:
         start = max((t_open or 0) - 1, 0)
         picks = np.unique(np.linspace(start, len(times) - 1, n_panels).astype(int))
         r = self.h5["model"]["radius"][...]
-        with figure(path, 1, len(picks), size=(3.2 * len(picks), 4.6), sharey=True) as (fig, axes):
-            axes = np.atleast_1d(axes)
-            for ax, k in zip(axes, picks):
+        rows = (("band", None), ("|v| [m/s]", self.speed), ("|w| [rad/s]", self.omega))
+        vmax = {k: max(float(np.max(ds[int(i)])) for i in picks) or 1.0 for k, ds in rows if ds is not None}
+        with figure(path, len(rows), len(picks), size=(3.0 * len(picks), 4.2 * len(rows)),
+                    sharex=True, sharey=True) as (fig, axes):
+            axes = np.atleast_2d(axes)
+            for col, k in enumerate(picks):
                 x = self.pos[k]
                 sel = (np.abs(x[:, 1]) < 3 * r.max()) & (self.active[k] > 0)
-                colors = np.where(bands[sel] % 2 == 0, "#303030", "#d0d0d0")
-                ax.scatter(x[sel, 0], x[sel, 2], s=4, c=colors, edgecolors="none")
-                ax.set_aspect("equal")
-                ax.set_title(f"t = {times[k]:.2f} s")
-                ax.set_xlabel("x [m]")
-            axes[0].set_ylabel("z [m]")
+                for row, (label, ds) in enumerate(rows):
+                    ax = axes[row, col]
+                    if ds is None:   # initial-height bands, dark and light as in the thesis figures
+                        colors = np.where(bands[sel] % 2 == 0, "#303030", "#d0d0d0")
+                        ax.scatter(x[sel, 0], x[sel, 2], s=4, c=colors, edgecolors="none")
+                    else:
+                        sc = ax.scatter(x[sel, 0], x[sel, 2], s=4, c=ds[k][sel], cmap="viridis",
+                                        vmin=0, vmax=vmax[label], edgecolors="none")
+                        if col == len(picks) - 1:
+                            fig.colorbar(sc, ax=ax, label=label, shrink=0.8)
+                    ax.set_aspect("equal")
+                    if row == 0:
+                        ax.set_title(f"t = {times[k]:.2f} s")
+                    if row == len(rows) - 1:
+                        ax.set_xlabel("x [m]")
+                axes[0, 0].set_ylabel("z [m]  (slab |y| < 1.5 d)")
