@@ -12,4 +12,16 @@ Statistical theories (CPU, numpy/scipy):
   from the height mean plane, relative contact area P(q, p), stored elastic
   energy, ``pressure_at(u)``; ``self_affine_spectrum`` (REFERENCE §3).
 * :mod:`.gw_vs_persson_scene` — the scene ``gw_vs_persson``.
+
+Viscoelastic sliding contact (Warp kernels in :mod:`.sliding_kernels`):
+
+* :mod:`.sliding` — ``SlidingContact``, the time-marching solver: Prony internal
+  variables advanced exactly over each step, a constrained contact solve per step
+  (Polonsky–Keer conjugate gradient with the FFT-diagonal elastic operator);
+  ``run_to_steady``.
+* :mod:`.steady_state` — an independent moving-frame solver for constant speed,
+  the reference the time-marcher must converge to.
+* :mod:`.viscoelastic_reference` — closed forms: full contact of a sinusoid on a
+  viscoelastic half-space, Westergaard/Johnson partial contact, Hertz line contact.
+* :mod:`.sliding_scene` (``sine_sliding``) and the thesis cases in ``thesis_*.py``.
 """
