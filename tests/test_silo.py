@@ -54,8 +54,9 @@ def test_resume_from_checkpoint_is_bit_identical(tmp_path):
     s1 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True)
     assert s1["complete"] is False and s1["steps_done"] < s1["steps"]
     s2 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
-    while not s2["complete"]:                                   # cut into many pieces
-        s2 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
+    while not s2["complete"]:          # cut into many pieces; the preset is taken from the folder
+        s2 = run_scene("hopper", None, "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
+    assert s2["preset"] == "ci"
     assert s2["resumed"] is True
     with h5py.File(full / "results.h5") as a, h5py.File(part / "results.h5") as b:
         assert np.array_equal(a["series/diagnostics"][...], b["series/diagnostics"][...])

@@ -50,6 +50,16 @@ class RunContext:
         return self.writer.plot_path(name)
 
 
+def _recorded_preset(out_dir: Path) -> str | None:
+    try:
+        import h5py
+
+        with h5py.File(out_dir / "results.h5", "r") as h5:
+            return str(h5["parameters"].attrs["preset"])
+    except (OSError, KeyError):
+        return None
+
+
 def default_out_dir(scene: str, preset: str) -> Path:
     return Path("runs") / f"{Path(scene).stem}-{preset}"
 
@@ -65,11 +75,13 @@ def run_scene(name: str, preset: str | None = None, device: str = "cpu", out_dir
     """
     check_device(device)
     scene = load_scene(name)
+    options = dict(options or {})
+    if preset is None and options.get("resume") and out_dir:
+        preset = _recorded_preset(Path(out_dir))   # resume the preset the run was started with
     preset = preset or scene.default_preset
     params = scene.build_params(preset, overrides)
     module = scene.module()
     out_dir = Path(out_dir) if out_dir else default_out_dir(scene.name, preset)
-    options = dict(options or {})
     resume = bool(options.get("resume"))
     writer = ResultsWriter(out_dir, mode="a" if resume else "w")
     ctx = RunContext(scene, preset, device, out_dir, writer, quiet, options, list(observers or []))
