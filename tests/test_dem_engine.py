@@ -41,7 +41,7 @@ def bed_runs():
 
 def test_verlet_skin_gives_the_trajectory_of_rebuilding_every_step(bed_runs):
     a, b = bed_runs["skin"], bed_runs["every_step"]
-    assert 1 < a[3] < 6000 and b[3] >= 6000           # the skin version rebuilt only now and then
+    assert a[3] > 1 and a[3] < 6000 and b[3] >= 6000   # the skin version rebuilt only now and then
     assert a[4] > 150                                  # a dense bed with many contacts
     for k in range(3):                                 # identical to round-off (here: bit for bit)
         np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-15)

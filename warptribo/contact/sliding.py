@@ -495,8 +495,6 @@ class SlidingContact:
           arm stresses zero). Arms slower than the run keep this memory as a pattern frozen
           into the rubber (physically right, but slow to forget).
         """
-        wp = self.wp
-        from . import sliding_kernels as K
         self.time = 0.0
         self.steps = 0
         s0 = self.motion.position(0.0)
@@ -517,18 +515,21 @@ class SlidingContact:
             self._put(self.sig_im, np.outer(eps.imag, self.Ei).reshape(-1))
         self._put(self.eo_re, eps.real); self._put(self.eo_im, eps.imag)
         self._put(self.en_re, eps.real); self._put(self.en_im, eps.imag)
-        if self.nt:
-            wp.launch(K.advance_arms, dim=self.nm,
-                      inputs=[self.sig_re, self.sig_im, self.eo_re, self.eo_im, self.en_re, self.en_im,
-                              self.arm_E, self.arm_a_w, self.arm_g_w, self.arm_eta, self.nt,
-                              self.H_re, self.H_im, self.diss], device=self.device)
+        self._advance_arms()
         self.iterations_total += it
         return self._result(s0, self.motion.velocity(0.0), slope, D, it, res)
 
+    def _advance_arms(self) -> None:
+        """Exact update of the Prony arm stresses over one step (Warp kernel, one thread per mode)."""
+        if self.nt:
+            from . import sliding_kernels as K
+            self.wp.launch(K.advance_arms, dim=self.nm,
+                           inputs=[self.sig_re, self.sig_im, self.eo_re, self.eo_im, self.en_re, self.en_im,
+                                   self.arm_E, self.arm_a_w, self.arm_g_w, self.arm_eta, self.nt,
+                                   self.H_re, self.H_im, self.diss], device=self.device)
+
     def step(self) -> StepResult:
         """Advance one time step."""
-        wp = self.wp
-        from . import sliding_kernels as K
         t1 = self.time + self.dt
         s1 = self.motion.position(t1)
         f, slope = self._target(s1)
@@ -542,11 +543,7 @@ class SlidingContact:
         P = self._fwd(self._host(self.p))
         eps = self._eps_from(P, H, self.Eeff)
         self._put(self.en_re, eps.real); self._put(self.en_im, eps.imag)
-        if self.nt:
-            wp.launch(K.advance_arms, dim=self.nm,
-                      inputs=[self.sig_re, self.sig_im, self.eo_re, self.eo_im, self.en_re, self.en_im,
-                              self.arm_E, self.arm_a_w, self.arm_g_w, self.arm_eta, self.nt,
-                              self.H_re, self.H_im, self.diss], device=self.device)
+        self._advance_arms()
         self.eo_re, self.en_re = self.en_re, self.eo_re
         self.eo_im, self.en_im = self.en_im, self.eo_im
         self.time = t1

@@ -51,7 +51,6 @@ def run_impacts(cases: ImpactSet, radius: float, density: float, law: ContactLaw
                     max_overlap_ratio=0.5)
     sim = Simulation(Particles(x=np.array(x), radius=radius, density=density, v=np.array(v)),
                      [wall], law, cfg, device)
-    n = len(x)
     ipair = np.arange(n_pp) * 2
     iwall = np.arange(len(wall_cases)) + 2 * n_pp
     times, ov_pp, ov_w = [], [], []
