@@ -23,6 +23,7 @@ from ..errors import InputError, SimulationError
 from ..params import as_dict, param, validate
 from .containers import Container, flat_silo, pyramidal_hopper, silo_with_hopper
 from .contact_law import ContactLaw, hertz_collision_time, sphere_mass, tangential_collision_time, sphere_inertia
+from .frames import FrameWriter
 from .packing import cubic_lattice
 from .silo_diagnostics import (PressureAccumulator, beverloo_square, discharge_rate, force_balance,
                                height_bands, stagnant_fraction)
@@ -212,8 +213,6 @@ class _Run:
                 self.stagnant_at = (s * self.p.dt_s, float(frac))
 
     def _frame(self, s: int) -> None:
-        from .frames import FrameWriter
-
         if self.frames is None:
             self.frames = FrameWriter(self.ctx.writer, self.sim, self.c)
         self.frames.write(s * self.p.dt_s, self.bands)
@@ -259,7 +258,6 @@ class _Run:
         self.stagnant_at = meta["stagnant_at"]
         self.series.truncate(meta["series_rows"])
         if meta["frames"] or "frames" in self.ctx.writer.h5:
-            from .frames import FrameWriter
             self.frames = FrameWriter(self.ctx.writer, self.sim, self.c, resume_count=meta["frames"])
 
 
@@ -279,21 +277,17 @@ def run(p: Params, ctx) -> dict:
     prog = ctx.progress(r.n_steps, f"{ctx.scene.name} ({sim.n} spheres)")
     t_wall = time.perf_counter()
     stopped_early = False
-    try:
-        while s < r.n_steps:
-            nxt = r.next_stop(s)
-            sim.run(nxt - s)
-            s = nxt
-            r.at_stop(s)
-            if r.ckpt_every and s % r.ckpt_every == 0 and s < r.n_steps:
-                r.save(ckpt)
-                if p.stop_after_s and time.perf_counter() - t_wall > p.stop_after_s:
-                    stopped_early = True
-                    break
-            prog.update(s, f"t={s * p.dt_s:.3f}s")
-    except SimulationError:
-        ctx.writer.flush()
-        raise
+    while s < r.n_steps:            # a SimulationError propagates; the runner keeps the files
+        nxt = r.next_stop(s)
+        sim.run(nxt - s)
+        s = nxt
+        r.at_stop(s)
+        if r.ckpt_every and s % r.ckpt_every == 0 and s < r.n_steps:
+            r.save(ckpt)
+            if p.stop_after_s and time.perf_counter() - t_wall > p.stop_after_s:
+                stopped_early = True
+                break
+        prog.update(s, f"t={s * p.dt_s:.3f}s")
     prog.close()
     if stopped_early:
         return {"status_detail": f"stopped at t = {s * p.dt_s:.4f} s after {p.stop_after_s} s wall time; "

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -88,13 +88,6 @@ class Particles:
         return sphere_mass(self.radius, self.density)
 
 
-@dataclass
-class StepStats:
-    rebuilds: int = 0
-    steps: int = 0
-    extra: dict = field(default_factory=dict)
-
-
 _ERRORS = {1: "a grid cell holds more particles than max_per_cell (raise max_per_cell)",
            2: "a particle has more neighbours than max_neighbors (raise max_neighbors or reduce the skin)",
            3: "a particle is near more walls than max_wall_contacts (raise max_wall_contacts)",
@@ -114,8 +107,6 @@ class Simulation:
         self.device = resolve_device(device)
         self.n = len(particles.x)
         self.walls = list(walls)
-        self.stats = StepStats()
-        self.warnings: list[str] = []
         mass = particles.mass
         inertia = sphere_inertia(mass, particles.radius) * particles.inertia_factor
         self.mass_host = mass
@@ -197,7 +188,6 @@ class Simulation:
         if ratio > 0.02:
             msg = (f"dt = {cfg.dt:g} s is above t_n/50 = {self.t_n / 50:g} s at {v:g} m/s: "
                    f"contact forces are resolved with fewer than 50 steps")
-            self.warnings.append(msg)
             warnings.warn(msg, stacklevel=3)
 
     def _setup_walls(self) -> None:
@@ -314,8 +304,6 @@ class Simulation:
         self._integrate(self.config.dt)
 
     # ------------------------------------------------------------------ public
-    _capturing = False
-
     @property
     def rebuilds(self) -> int:
         """Neighbour-list rebuilds so far."""
@@ -345,7 +333,6 @@ class Simulation:
         while done < n_steps:
             self._one_step()
             done += 1
-        self.stats.steps += n_steps
         self.check()
 
     def _graph(self, length: int):
@@ -354,13 +341,9 @@ class Simulation:
         if g is None:
             if len(self._graphs) >= 32:
                 return None
-            self._capturing = True
-            try:
-                with self.wp.ScopedCapture(device=self.device, force_module_load=False) as cap:
-                    for _ in range(length):
-                        self._one_step()
-            finally:
-                self._capturing = False
+            with self.wp.ScopedCapture(device=self.device, force_module_load=False) as cap:
+                for _ in range(length):
+                    self._one_step()
             g = self._graphs[length] = cap.graph
         return g
 
