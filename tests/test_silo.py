@@ -98,6 +98,18 @@ def test_slender_silo_wall_pressure_saturates_with_depth(tmp_path):
     assert g_bottom < 0.6 * g_top
 
 
+def test_a_run_with_a_single_frame_still_draws_its_flow_pattern(tmp_path):
+    """A few steps, one frame: the snapshot figure degenerates to one column (this crashed)."""
+    s = run_scene("hopper", "ci", "cpu", tmp_path / "one",
+                  {"t_open_s": "2.5e-5", "t_end_s": "5e-5", "rest_window_steps": "2", "diag_every": "2",
+                   "pressure_window_center_s": "3e-5", "pressure_window_steps": "2",
+                   "checkpoint_every_s": "0", "frame_every_s": "1"}, quiet=True)
+    assert s["complete"] is True
+    with h5py.File(tmp_path / "one" / "results.h5") as h5:
+        assert h5["frames/positions"].shape[0] == 1
+    assert (tmp_path / "one" / "flow_pattern.png").stat().st_size > 5000
+
+
 def test_strip_area_of_an_inclined_wall_is_the_trapezoid():
     d = 6e-3
     c = pyramidal_hopper(d, 8.0, 20.0, 75.0)

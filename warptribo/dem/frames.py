@@ -127,7 +127,7 @@ class FrameWriter:
         vmax = {k: max(float(np.max(ds[int(i)])) for i in picks) or 1.0 for k, ds in rows if ds is not None}
         with figure(path, len(rows), len(picks), size=(3.0 * len(picks), 4.2 * len(rows)),
                     sharex=True, sharey=True) as (fig, axes):
-            axes = np.atleast_2d(axes)
+            axes = np.asarray(axes).reshape(len(rows), len(picks))   # one frame: a single column
             for col, k in enumerate(picks):
                 x = self.pos[k]
                 sel = (np.abs(x[:, 1]) < 3 * r.max()) & (self.active[k] > 0)
