@@ -225,7 +225,33 @@ def plane_strain_arms(material: PronyModel, poisson: float, dt: float):
     return Einf, Ei, tau, a, g, Einf + float(np.sum(Ei * g))
 
 
-class SlidingContact:
+class PronyModes:
+    """Per-mode Maxwell state on the device, shared by the sliding and the two-body solvers.
+
+    ``_alloc_modes`` sets the plane-strain arms (:func:`plane_strain_arms`) and allocates, for
+    ``n_modes`` Fourier modes, the arm stresses ``sig_re/sig_im`` (mode-major, ``nt`` per mode),
+    the old/new strains, the history and the dissipation per mode, and the arm constants
+    (``arm_E``, ``arm_a_w``, ``arm_g_w``, ``arm_eta`` = E_i tau_i). Without arms (an elastic
+    material) every per-arm buffer keeps one harmless entry so the kernels need no special case.
+    """
+
+    def _alloc_modes(self, material: PronyModel, poisson: float, dt: float, n_modes: int, wp, device):
+        self.Einf, self.Ei, self.tau, self.arm_a, self.arm_g, self.Eeff = plane_strain_arms(material, poisson, dt)
+        self.nt = int(self.Ei.size)
+        f64 = wp.float64
+        z = lambda m: wp.zeros(m, dtype=f64, device=device)  # noqa: E731
+        nt = max(self.nt, 1)
+        self.sig_re, self.sig_im = z(n_modes * nt), z(n_modes * nt)
+        self.eo_re, self.eo_im, self.en_re, self.en_im = (z(n_modes) for _ in range(4))
+        self.H_re, self.H_im, self.diss = z(n_modes), z(n_modes), z(n_modes)
+        arr = lambda a: wp.array(np.ascontiguousarray(a, dtype=float), dtype=f64, device=device)  # noqa: E731
+        self.arm_E = arr(self.Ei if self.nt else [0.0])
+        self.arm_a_w = arr(self.arm_a if self.nt else [0.0])
+        self.arm_g_w = arr(self.arm_g if self.nt else [0.0])
+        self.arm_eta = arr(self.Ei * self.tau if self.nt else [1.0])
+
+
+class SlidingContact(PronyModes):
     """Time-marching solver (see the module docstring).
 
     ``heights``: ``N`` samples of one period of the indenter profile at ``x_j = j L / N`` [m],
@@ -331,24 +357,10 @@ class SlidingContact:
         self.hmax = float(self.h.max())
         self.hrange = float(np.ptp(self.h))
         self.hhat = self._fwd(self.h)
-        self.Einf, self.Ei, self.tau, self.arm_a, self.arm_g, self.Eeff = plane_strain_arms(
-            self.material, self.nu, self.dt)
-        self.nt = int(self.Ei.size)
-        f64 = wp.float64
-        z = lambda m: wp.zeros(m, dtype=f64, device=dev)  # noqa: E731
+        self._alloc_modes(self.material, self.nu, self.dt, self.nm, wp, dev)
         # per point (the CG owns its own work arrays, the pressure among them)
-        self.slope = z(n)
-        self.forces = z(4)
-        # per mode
-        nt = max(self.nt, 1)
-        self.sig_re, self.sig_im = z(self.nm * nt), z(self.nm * nt)
-        self.eo_re, self.eo_im, self.en_re, self.en_im = (z(self.nm) for _ in range(4))
-        self.H_re, self.H_im, self.diss = z(self.nm), z(self.nm), z(self.nm)
-        arr = lambda a: wp.array(np.ascontiguousarray(a, dtype=float), dtype=f64, device=dev)  # noqa: E731
-        self.arm_E = arr(self.Ei if self.nt else [0.0])
-        self.arm_a_w = arr(self.arm_a if self.nt else [0.0])
-        self.arm_g_w = arr(self.arm_g if self.nt else [0.0])
-        self.arm_eta = arr(self.Ei * self.tau if self.nt else [1.0])
+        self.slope = wp.zeros(n, dtype=wp.float64, device=dev)
+        self.forces = wp.zeros(4, dtype=wp.float64, device=dev)
         self.wm = wm
         self.time = 0.0
         self.steps = 0

@@ -40,15 +40,12 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError
-from ..params import param, validate
+from ..params import param
+from .cylinder_params import CylinderSweep
 
 
 @dataclass(frozen=True)
-class Params:
-    material: str = param("epdm_fit_storage15")
-    temperature_C: Optional[float] = param(None, lo=-273.15, lo_open=True, units="C")
-    poisson: float = param(0.5, lo=-1.0, hi=0.5, lo_open=True)
-    radius_um: float = param(250.0, lo=0.0, lo_open=True, units="um")
+class Params(CylinderSweep):
     halfwidth_relaxed_um: float = param(102.0, lo=0.0, lo_open=True, units="um",
                                         doc="sets the load: relaxed-Hertz half-width (without penetration_um)")
     cell_factor: float = param(8.0, lo=3.0, doc="cell length / half-width (without cell_length_um)")
@@ -62,9 +59,6 @@ class Params:
     cell_check_um: list[float] = param([], lo=0.0, lo_open=True, units="um",
                                        doc="other cell lengths for the sensitivity check")
     solver: str = param("marching", choices=("marching", "steady_state"))
-    speed_min_mm_s: float = param(5e-6, lo=0.0, lo_open=True, units="mm/s")
-    speed_max_mm_s: float = param(5e7, lo=0.0, lo_open=True, units="mm/s")
-    speeds_per_decade: float = param(1.0, lo=0.1, hi=20.0)
     n_points: int = param(1024, lo=64, hi=1 << 20)
     steps_per_period: int = param(256, lo=8, doc="keep n_points/steps_per_period <= 2 cells per step")
     max_periods: int = param(12, lo=2)
@@ -72,9 +66,7 @@ class Params:
     steady_state_check: bool = param(True)
 
     def __post_init__(self):
-        validate(self)
-        if self.speed_max_mm_s < self.speed_min_mm_s:
-            raise InputError("speed_max_mm_s: must be >= speed_min_mm_s")
+        super().__post_init__()
         if self.halfwidth_relaxed_um >= self.radius_um:
             raise InputError("halfwidth_relaxed_um: must be below radius_um (small-strain contact)")
         if self.n_points % 2:
@@ -133,8 +125,7 @@ def run(p: Params, ctx) -> dict:
     x, h, slope = cell_grid(L, n, R)
     control = dict(penetration=D) if D is not None else dict(pressure=load / L)
     exact = layer is not None                     # long cells: exact shape instead of the Fourier shift
-    nd = max(1, int(round(math.log10(p.speed_max_mm_s / p.speed_min_mm_s) * p.speeds_per_decade)))
-    speeds = np.logspace(math.log10(p.speed_min_mm_s), math.log10(p.speed_max_mm_s), nd + 1) * 1e-3
+    speeds = p.speeds_m_s()
     series = ctx.writer.series("speeds", ["speed_m_s", "f_Hz", "mu_hysteresis", "tan_delta", "contact_halfwidth_m",
                                           "mu_steady_state_solver", "load_N_per_m", "penetration_m", "steady",
                                           "periods", "wall_s"])

@@ -33,33 +33,25 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError, SimulationError
-from ..params import param, validate
+from ..params import param
+from .cylinder_params import CylinderSweep
 
 
 @dataclass(frozen=True)
-class Params:
-    material: str = param("epdm_fit_storage15")
-    temperature_C: Optional[float] = param(None, lo=-273.15, lo_open=True, units="C")
-    poisson: float = param(0.5, lo=-1.0, hi=0.5, lo_open=True)
-    radius_um: float = param(250.0, lo=0.0, lo_open=True, units="um")
+class Params(CylinderSweep):
     fine_radius_um: float = param(30.0, lo=0.0, lo_open=True, units="um")
     fine_pitch_um: float = param(60.0, lo=0.0, lo_open=True, units="um", doc="arc spacing of the fine cylinders")
     layer_thickness_um: float = param(2000.0, lo=0.0, lo_open=True, units="um")
     penetration_um: float = param(42.0, lo=0.0, lo_open=True, units="um",
                                   doc="highest crest below the undeformed rubber surface")
     cell_length_um: float = param(16000.0, lo=0.0, lo_open=True, units="um")
-    speed_min_mm_s: float = param(5e-6, lo=0.0, lo_open=True, units="mm/s")
-    speed_max_mm_s: float = param(5e7, lo=0.0, lo_open=True, units="mm/s")
-    speeds_per_decade: float = param(1.0, lo=0.1, hi=20.0)
     n_points: int = param(32768, lo=64, hi=1 << 22)
     compare_at_equal_load: bool = param(True)
     snapshot_speed_mm_s: Optional[float] = param(None, lo=0.0, lo_open=True, units="mm/s",
                                                  doc="speed of the pressure plot (default: the friction peak)")
 
     def __post_init__(self):
-        validate(self)
-        if self.speed_max_mm_s < self.speed_min_mm_s:
-            raise InputError("speed_max_mm_s: must be >= speed_min_mm_s")
+        super().__post_init__()
         if self.n_points % 2:
             raise InputError("n_points: must be even")
         if self.fine_radius_um >= self.radius_um / 2:
@@ -152,8 +144,7 @@ def run(p: Params, ctx) -> dict:
     H, D, L, n = p.layer_thickness_um * 1e-6, p.penetration_um * 1e-6, p.cell_length_um * 1e-6, p.n_points
     x = np.arange(n) * L / n - L / 2
     shapes = {"smooth": coarse_profile(x, R), "rough": two_scale_profile(x, R, r, pitch)}
-    nd = max(1, int(round(math.log10(p.speed_max_mm_s / p.speed_min_mm_s) * p.speeds_per_decade)))
-    speeds = np.logspace(math.log10(p.speed_min_mm_s), math.log10(p.speed_max_mm_s), nd + 1) * 1e-3
+    speeds = p.speeds_m_s()
 
     def solve(kind, v, pen):
         h, sl = shapes[kind]

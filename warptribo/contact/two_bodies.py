@@ -89,7 +89,7 @@ from ..params import param, validate
 from ..warp_util import resolve_device, warp
 from .compliance import PaddedCompliance, padded_product
 from .constrained_cg import ConstrainedCG, HostIO
-from .sliding import SolverOptions, check_material, plane_strain_arms, refined_contact_fraction
+from .sliding import PronyModes, SolverOptions, check_material, refined_contact_fraction
 
 # --------------------------------------------------------------------------------------
 # bodies and closed forms
@@ -260,29 +260,17 @@ def _step_integrals(dt: float, tau: np.ndarray):
 # one deformable body
 # --------------------------------------------------------------------------------------
 
-class _HalfPlane:
+class _HalfPlane(PronyModes):
     """Maxwell state of one deformable body on its own material grid (nodes -J..J)."""
 
     def __init__(self, body: Body, J: int, h: float, dt: float, nu: float, wp, device):
         self.J, self.N, self.h, self.dt = J, 2 * J + 1, h, dt
-        self.Einf, self.Ei, self.tau, self.arm_a, self.arm_g, self.Eeff = plane_strain_arms(body.material, nu, dt)
+        self._alloc_modes(body.material, nu, dt, self.N, wp, device)
         self.eta = self.Ei * self.tau
         self.E0 = self.Einf + float(self.Ei.sum())
-        self.nt = int(self.Ei.size)
         self.I = _step_integrals(dt, self.tau) if self.nt else None
         self.spec = kernel_spectrum(self.N, h, body.depth, nu)
         self.wp, self.device, self.cpu = wp, device, device.is_cpu
-        f64 = wp.float64
-        z = lambda k: wp.zeros(k, dtype=f64, device=device)  # noqa: E731
-        nt = max(self.nt, 1)
-        self.sig_re, self.sig_im = z(self.N * nt), z(self.N * nt)
-        self.eo_re, self.eo_im, self.en_re, self.en_im = (z(self.N) for _ in range(4))
-        self.H_re, self.H_im, self.diss = z(self.N), z(self.N), z(self.N)
-        arr = lambda a: wp.array(np.ascontiguousarray(a, dtype=float), dtype=f64, device=device)  # noqa: E731
-        self.arm_E = arr(self.Ei if self.nt else [0.0])
-        self.arm_a_w = arr(self.arm_a if self.nt else [0.0])
-        self.arm_g_w = arr(self.arm_g if self.nt else [0.0])
-        self.arm_eta = arr(self.eta if self.nt else [1.0])
         self.dissipated = 0.0           # J/m, during the marching
         self.eps = np.zeros(self.N)     # latest strain (host copy)
         self.w = np.zeros(self.N)       # latest displacement

@@ -38,7 +38,8 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError
-from ..params import param, validate
+from ..params import param
+from .cylinder_params import CylinderSweep
 
 NOTES = ("Small-strain half-planes stand in for the thesis' FE cylinders: overlap 0.0378 mm on R = 0.25 mm "
          "gives contact half-widths of about 0.35 R and interface slopes up to about 0.4 (large strain). "
@@ -48,11 +49,8 @@ NOTES = ("Small-strain half-planes stand in for the thesis' FE cylinders: overla
 
 
 @dataclass(frozen=True)
-class Params:
+class Params(CylinderSweep):
     material: str = param("standard_solid")
-    temperature_C: Optional[float] = param(None, lo=-273.15, lo_open=True, units="C")
-    poisson: float = param(0.5, lo=-1.0, hi=0.5, lo_open=True)
-    radius_um: float = param(250.0, lo=0.0, lo_open=True, units="um")
     profile: str = param("circle", choices=("circle", "parabola"))
     upper_body: str = param("viscoelastic", choices=("viscoelastic", "rigid"))
     control: str = param("overlap", choices=("overlap", "mean_force"))
@@ -68,22 +66,13 @@ class Params:
     cells_per_step: int = param(1, lo=1, hi=16, doc="cells the upper body moves per time step")
 
     def __post_init__(self):
-        validate(self)
-        if self.speed_max_mm_s < self.speed_min_mm_s:
-            raise InputError("speed_max_mm_s: must be >= speed_min_mm_s")
+        super().__post_init__()
         if self.overlap_mm * 1e3 >= self.radius_um:
             raise InputError(f"overlap_mm: {self.overlap_mm!r} mm must be below the radius ({self.radius_um:g} um)")
         if self.spacing_um * 8 > math.sqrt(self.radius_um * self.overlap_mm * 1e3):
             raise InputError(f"spacing_um: {self.spacing_um!r} um is too coarse; allowed: <= 1/8 of the "
                              f"geometric contact half-width sqrt(R x overlap) = "
                              f"{math.sqrt(self.radius_um * self.overlap_mm * 1e3):.3g} um")
-
-
-def speeds_m_s(p: Params) -> np.ndarray:
-    nd = max(1, int(round(math.log10(p.speed_max_mm_s / p.speed_min_mm_s) * p.speeds_per_decade)))
-    if p.speed_max_mm_s == p.speed_min_mm_s:
-        return np.array([p.speed_min_mm_s * 1e-3])
-    return np.logspace(math.log10(p.speed_min_mm_s), math.log10(p.speed_max_mm_s), nd + 1) * 1e-3
 
 
 def log_parabola_peak(x: np.ndarray, y: np.ndarray) -> tuple[float, float, bool]:
@@ -110,7 +99,7 @@ def run(p: Params, ctx) -> dict:
     h = p.spacing_um * 1e-6
     lower = Body(radius=R, material=m, profile=p.profile)
     upper = Body(radius=R, material=None if p.upper_body == "rigid" else m, profile=p.profile)
-    speeds = speeds_m_s(p)
+    speeds = p.speeds_m_s()
     overlap0 = p.overlap_mm * 1e-3
     kw = dict(spacing=h, poisson=p.poisson, cells_per_step=p.cells_per_step, device=ctx.device)
     target = p.mean_force_N_per_m
