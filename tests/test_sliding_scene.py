@@ -48,6 +48,8 @@ def test_contract_with_material_file_and_penetration(tmp_path):
     ({"wavelength_um": 150.0, "cell_length_um": 200.0}, "wavelength_um"),
     ({"harmonics_amplitude_um": [0.1]}, "harmonics_amplitude_um"),
     ({"start": "warm"}, "start"),
+    ({"ramp_periods": 0.3, "steps_per_period": 64}, "ramp_periods"),
+    ({"ramp_periods": -1.0}, "ramp_periods"),
 ])
 def test_bad_input_names_field(values, field):
     with pytest.raises(InputError, match=f"^{field}"):
@@ -95,3 +97,33 @@ def test_ball_scene_ci(tmp_path):
     r = s[s["speed_labels"][0]]
     assert r["mu_hysteresis"] > 0 and r["contact_radius_um"] > 0
     assert r["ratio_to_greenwood_tabor"] > 0
+
+
+def test_ramp_from_rest_reaches_the_constant_speed_steady_state(tmp_path):
+    """Start from rest, reach the speed after 2 periods: the speed history follows the ramp,
+    the friction starts at zero (a symmetric sine at rest pushes straight down) and the
+    steady friction is that of the constant-speed run (the rubber forgets the start):
+    partial contact (0.015 MPa, about half of p* of the relaxed modulus) on the standard
+    solid at w tau ~ 0.9."""
+    import h5py
+    import numpy as np
+
+    common = {"pressure_MPa": "0.015", "n_points": "128", "steps_per_period": "64", "speed_mm_s": "5",
+              "max_periods": "20"}
+    const = run_scene("sine_sliding", "ci", out_dir=tmp_path / "c", quiet=True, overrides=common)
+    ramp = run_scene("sine_sliding", "ci", out_dir=tmp_path / "r", quiet=True,
+                     overrides={**common, "ramp_periods": "2"})
+    assert ramp["ramp_periods"] == 2.0 and ramp["steady_state_reached"] is True
+    assert 0 < ramp["contact_fraction"] < 1
+    # each run stops when its period mean changes by < steady_tol = 1e-3: they may differ by ~2x that
+    assert ramp["mu_hysteresis"] == pytest.approx(const["mu_hysteresis"], rel=2e-3)
+    assert ramp["discretisation"]["steps"] == 128 + 64 * ramp["periods"]
+    with h5py.File(tmp_path / "r" / "results.h5") as h5:
+        cols = json.loads(h5["series/steps"].attrs["columns"])
+        rows = h5["series/steps"][...]
+    t, v, mu = (rows[:, cols.index(c)] for c in ("t_s", "v_m_s", "mu_hysteresis"))
+    T = 200e-6 / 5e-3
+    on_ramp = t < 2 * T
+    np.testing.assert_allclose(v[on_ramp], 5e-3 * t[on_ramp] / (2 * T), rtol=1e-12, atol=1e-18)
+    assert np.all(v[~on_ramp] == 5e-3)
+    assert abs(mu[0]) < 1e-3 * const["mu_hysteresis"]

@@ -575,18 +575,32 @@ def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 
     """Slide at constant speed period by period until the period-averaged hysteresis
     friction changes by less than ``steady_tol`` (relative, or absolute 1e-7) between two
     successive periods (at least ``min_periods``). The period is ``L / |v|`` and ``sc.dt``
-    must equal it divided by ``steps_per_period``. Returns a :class:`SlidingRun`;
-    ``steady_state_reached`` is False when ``max_periods`` (or ``max_wall_s``) ran out."""
-    if sc.motion.kind != "constant":
-        raise InputError("motion: run_to_steady needs constant-speed motion")
+    must equal it divided by ``steps_per_period``. A ``ramp`` motion first accelerates from
+    rest over ``ramp_time`` (a whole number of steps; these steps are kept in ``steps`` but
+    belong to no period), then the periods at the final speed follow. Returns a
+    :class:`SlidingRun`; ``steady_state_reached`` is False when ``max_periods`` (or
+    ``max_wall_s``) ran out."""
+    if sc.motion.kind not in ("constant", "ramp"):
+        raise InputError("motion: run_to_steady needs constant-speed motion or a ramp to a constant speed")
     T = sc.L / abs(sc.motion.speed)
     if abs(sc.dt * steps_per_period / T - 1) > 1e-9:
         raise InputError(f"dt: must be the period {T:g} s / steps_per_period ({steps_per_period})")
+    ramp_steps = 0
+    if sc.motion.kind == "ramp":
+        ramp_steps = int(round(sc.motion.ramp_time / sc.dt))
+        if ramp_steps < 1 or abs(ramp_steps * sc.dt / sc.motion.ramp_time - 1) > 1e-9:
+            raise InputError(f"ramp_time: {sc.motion.ramp_time:g} s must be a whole number of time steps "
+                             f"of {sc.dt:g} s")
     t0 = time.perf_counter()
     first = sc.start()
     rows = [first]
     if on_step:
         on_step(first)
+    for _ in range(ramp_steps):
+        r = sc.step()
+        rows.append(r)
+        if on_step:
+            on_step(r)
     means = []
     snaps = []
     reached = False

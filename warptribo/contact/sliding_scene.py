@@ -17,7 +17,8 @@ cannot exceed the crest height above the mean profile (full contact).
 ``summary.json``: ``mu_hysteresis`` (mean of the last period), ``mu_total`` (with the
 interface coefficient), ``contact_fraction`` (fraction of grid points loaded, and
 ``contact_fraction_refined`` with sub-grid edges), ``mean_penetration_um``,
-``mean_pressure_MPa``, ``steady_state_reached``, ``discretisation`` (points, spacing, steps
+``mean_pressure_MPa``, ``steady_state_reached``, ``ramp_periods`` (``--set ramp_periods=N``: start from rest and reach
+the speed after N periods, then slide until steady), ``discretisation`` (points, spacing, steps
 per period, time step, CG iterations, residual), the excitation frequency and moduli of the
 main wavelength, the full-contact closed form where it applies, the independent
 steady-state solver's friction (``mu_steady_state_solver``) and the energy balance
@@ -125,6 +126,9 @@ class Params:
     snapshots: int = param(8, lo=0, hi=1000, doc="pressure snapshots kept in the last period")
     start: str = param("instant", choices=("instant", "relaxed"),
                        doc="load applied suddenly before sliding (glassy) or after a long dwell (relaxed)")
+    ramp_periods: float = param(0.0, lo=0.0, hi=1e4,
+                                doc="accelerate from rest to speed_mm_s over this many periods (cell/speed) "
+                                    "before the steady-state periods; 0: constant speed from the start")
     steady_state_check: bool = param(True, doc="also run the independent steady-state solver (n_points <= 4096)")
 
     def __post_init__(self):
@@ -137,6 +141,10 @@ class Params:
             raise InputError("penetration_um: give either pressure_MPa or penetration_um, not both")
         if self.min_periods > self.max_periods:
             raise InputError("min_periods: must be <= max_periods")
+        ramp_steps = self.ramp_periods * self.steps_per_period
+        if abs(ramp_steps - round(ramp_steps)) > 1e-9 * max(1.0, ramp_steps):
+            raise InputError(f"ramp_periods: {self.ramp_periods:g} periods of {self.steps_per_period} steps is "
+                             f"not a whole number of steps; allowed: multiples of 1/steps_per_period")
         L = self.cell_um
         for name, lam in [("wavelength_um", self.wavelength_um)] + \
                 [(f"harmonics_wavelength_um[{k}]", w) for k, w in enumerate(self.harmonics_wavelength_um)]:
@@ -190,12 +198,14 @@ def simulate(p: Params, ctx=None, device: str = "cpu", quiet_series: bool = Fals
         penetration = p.penetration_um * 1e-6
     else:
         pressure = (p.pressure_MPa if p.pressure_MPa is not None else 0.5) * 1e6
-    sc = SlidingContact(material, h, L, dt=dt, motion=Motion("constant", v), poisson=p.poisson,
+    motion = Motion("ramp", v, ramp_time=p.ramp_periods * T) if p.ramp_periods > 0 else Motion("constant", v)
+    ramp_steps = int(round(p.ramp_periods * p.steps_per_period))
+    sc = SlidingContact(material, h, L, dt=dt, motion=motion, poisson=p.poisson,
                         pressure=pressure, penetration=penetration, interface_mu=p.interface_mu,
                         options=SolverOptions(tol=p.cg_tol, max_iter=p.cg_max_iter), start=p.start,
                         device=device)
     series = ctx.writer.series("steps", list(sc_columns())) if ctx is not None else None
-    prog = ctx.progress(p.max_periods * p.steps_per_period, "sine_sliding", unit="steps") if ctx else None
+    prog = ctx.progress(ramp_steps + p.max_periods * p.steps_per_period, "sine_sliding", unit="steps") if ctx else None
     counter = {"n": 0}
 
     def on_step(r):
@@ -224,6 +234,7 @@ def simulate(p: Params, ctx=None, device: str = "cpu", quiet_series: bool = Fals
         "mean_pressure_MPa": p_mean * 1e-6,
         "steady_state_reached": bool(run.steady_state_reached),
         "periods": run.periods,
+        "ramp_periods": p.ramp_periods,
         "control": sc.control,
         "power_friction_W_m2": st["power_friction"],
         "power_dissipated_W_m2": st["power_dissipated"],
