@@ -93,7 +93,7 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 40000])
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--json", default=None, help="also write the results as JSON here")
-    ap.add_argument("--forces", default="auto", choices=("auto", "split", "scatter", "fused"),
+    ap.add_argument("--forces", default="auto", choices=("auto", "split", "scatter", "fused", "fused_walls"),
                     help="pair-force kernels (auto: scatter on the CPU, fused on CUDA)")
     args = ap.parse_args()
     from warptribo.warp_util import warp

@@ -32,6 +32,9 @@ def main():
           all(np.array_equal(packed[k], slots[k]) for k in slots), len(slots["particle"]), "contacts")
     s6 = bed(a.device, forces="split"); s6.run(6000)
     print("fused vs split force kernels max |dx| [m]:", float(np.abs(s6.positions() - s1.positions()).max()))
+    s7 = bed(a.device, forces="fused_walls"); s7.run(6000)
+    print("fused vs fused_walls (walls in the force kernel) max |dx| [m]:",
+          float(np.abs(s7.positions() - s1.positions()).max()))
     c = bed("cpu"); c.run(6000)
     print("cpu vs", a.device, "max |dx| [m]:", float(np.abs(c.positions() - s1.positions()).max()),
           "max |dv| [m/s]:", float(np.abs(c.velocities() - s1.velocities()).max()))

@@ -65,7 +65,7 @@ def main():
     ap.add_argument("--device", default="cuda")
     ap.add_argument("--sizes", type=int, nargs="+", default=[40000, 400000])
     ap.add_argument("--steps", type=int, default=200)
-    ap.add_argument("--variants", nargs="+", default=["slot:fused", "slot:split", "particle:split"],
+    ap.add_argument("--variants", nargs="+", default=["slot:fused", "slot:fused_walls", "slot:split", "particle:split"],
                     help="LAYOUT:FORCES pairs")
     args = ap.parse_args()
     from warptribo.warp_util import warp

@@ -368,30 +368,17 @@ def pair_forces_scatter(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d)
         wp.atomic_add(t, j, wp.cross(arm_j, -ft))
 
 
-@wp.kernel
-def pair_forces_fused(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
-                      radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
-                      nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
-                      mirror: wp.array(dtype=wp.int32), hist_old: wp.array(dtype=wp.vec3d),
-                      hist_new: wp.array(dtype=wp.vec3d), ist: int, sst: int,
-                      kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
-                      gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
-                      fn_out: wp.array(dtype=wp.float64),
-                      wall_v: wp.array(dtype=wp.vec3d), wall_nv: wp.array(dtype=wp.int32),
-                      wall_n: wp.array(dtype=wp.vec3d), wall_group: wp.array(dtype=wp.int32),
-                      wall_on: wp.array(dtype=wp.int64), wall_off: wp.array(dtype=wp.int64),
-                      step: wp.array(dtype=wp.int64), wc: wp.array(dtype=wp.int32), wc_count: wp.array(dtype=wp.int32),
-                      whist: wp.array(dtype=wp.vec3d), wist: int, wsst: int, e_eff_w: wp.float64, mu_w: wp.float64,
-                      cpoint: wp.array(dtype=wp.vec3d), cdist: wp.array(dtype=wp.float64),
-                      wf_n: wp.array(dtype=wp.vec3d), wf_t: wp.array(dtype=wp.vec3d),
-                      f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
-    """Fused path (GPU): each particle evaluates all its pairs itself, the pairs it does not own
-    exactly as their owner (the lower id) does, and sums in partner order, then adds its wall
-    contacts; no per-slot force arrays, one launch. Twice the arithmetic of the split path, a
-    third of its memory traffic.
-    The spring is double-buffered (read hist_old, the owner writes hist_new) because the
-    owner's update and the partner's read of the same slot happen in one launch."""
-    i = wp.tid()
+@wp.func
+def fused_pair_sums(i: int, x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                    radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
+                    nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                    mirror: wp.array(dtype=wp.int32), hist_old: wp.array(dtype=wp.vec3d),
+                    hist_new: wp.array(dtype=wp.vec3d), ist: int, sst: int,
+                    kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
+                    gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
+                    fn_out: wp.array(dtype=wp.float64), err: wp.array(dtype=wp.int32)):
+    """Force and torque of all pairs of particle i, the pairs it does not own evaluated exactly
+    as their owner (the lower id) does, summed in partner order; the owner writes the new spring."""
     zero = wp.float64(0.0)
     zv = wp.vec3d(zero, zero, zero)
     base = i * ist
@@ -423,7 +410,57 @@ def pair_forces_fused(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), 
         else:
             fi = fi - (ft - n * fn)
             ti = ti + wp.cross(arm_b, -ft)
-    if active[i] != 0:     # then its wall contacts, in slot order as the split path's wall kernel
+    return fi, ti
+
+
+@wp.kernel
+def pair_forces_fused(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                      radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
+                      nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                      mirror: wp.array(dtype=wp.int32), hist_old: wp.array(dtype=wp.vec3d),
+                      hist_new: wp.array(dtype=wp.vec3d), ist: int, sst: int,
+                      kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
+                      gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
+                      fn_out: wp.array(dtype=wp.float64),
+                      f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
+    """Fused path (GPU): each particle evaluates all its pairs itself (:func:`fused_pair_sums`);
+    no per-slot force arrays. Twice the arithmetic of the split path, a third of its memory
+    traffic. The spring is double-buffered (read hist_old, the owner writes hist_new) because
+    the owner's update and the partner's read of the same slot happen in one launch. The walls
+    follow in :func:`wall_forces` (forces = fused) or in this launch (fused_walls)."""
+    i = wp.tid()
+    fi, ti = fused_pair_sums(i, x, v, w, radius, active, nbr, count, mirror, hist_old, hist_new, ist, sst,
+                             kn_const, e_eff, gamma_n, kt, gamma_t, mu, dt, max_overlap_ratio, fn_out, err)
+    f[i] = fi
+    t[i] = ti
+
+
+@wp.kernel
+def pair_wall_forces_fused(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                           radius: wp.array(dtype=wp.float64), active: wp.array(dtype=wp.int32),
+                           nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+                           mirror: wp.array(dtype=wp.int32), hist_old: wp.array(dtype=wp.vec3d),
+                           hist_new: wp.array(dtype=wp.vec3d), ist: int, sst: int,
+                           kn_const: wp.float64, e_eff: wp.float64, gamma_n: wp.float64, kt: wp.float64,
+                           gamma_t: wp.float64, mu: wp.float64, dt: wp.float64, max_overlap_ratio: wp.float64,
+                           fn_out: wp.array(dtype=wp.float64),
+                           wall_v: wp.array(dtype=wp.vec3d), wall_nv: wp.array(dtype=wp.int32),
+                           wall_n: wp.array(dtype=wp.vec3d), wall_group: wp.array(dtype=wp.int32),
+                           wall_on: wp.array(dtype=wp.int64), wall_off: wp.array(dtype=wp.int64),
+                           step: wp.array(dtype=wp.int64), wc: wp.array(dtype=wp.int32),
+                           wc_count: wp.array(dtype=wp.int32), whist: wp.array(dtype=wp.vec3d), wist: int,
+                           wsst: int, e_eff_w: wp.float64, mu_w: wp.float64,
+                           cpoint: wp.array(dtype=wp.vec3d), cdist: wp.array(dtype=wp.float64),
+                           wf_n: wp.array(dtype=wp.vec3d), wf_t: wp.array(dtype=wp.vec3d),
+                           f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
+    """``fused_walls`` path: the fused pairs, then the particle's wall contacts in slot order
+    (as :func:`wall_forces`), in one launch. One launch less per step, but the H100 ran it
+    slower than pairs + a separate wall kernel (16 % at 38k, 34 % at 384k spheres), so
+    ``auto`` takes ``fused``."""
+    i = wp.tid()
+    fi, ti = fused_pair_sums(i, x, v, w, radius, active, nbr, count, mirror, hist_old, hist_new, ist, sst,
+                             kn_const, e_eff, gamma_n, kt, gamma_t, mu, dt, max_overlap_ratio, fn_out, err)
+    if active[i] != 0:
         fi, ti = add_wall_forces(i, x[i], v[i], w[i], radius[i], wall_v, wall_nv, wall_n, wall_group, wall_on,
                                  wall_off, step[0], wc, wc_count[i], whist, i * wist, wsst, kn_const, e_eff_w,
                                  gamma_n, kt, gamma_t, mu_w, dt, max_overlap_ratio, cpoint, cdist, wf_n, wf_t,

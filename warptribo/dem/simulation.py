@@ -42,12 +42,13 @@ class DemConfig:
     layout: str = param("auto", choices=("auto", "particle", "slot"),
                         doc="slot memory layout: auto = particle-major on the CPU, slot-major on CUDA")
     use_graph: bool = param(True, doc="replay chunks of steps as a captured graph (CUDA graph / CPU recording)")
-    forces: str = param("auto", choices=("auto", "split", "fused", "scatter"),
+    forces: str = param("auto", choices=("auto", "split", "fused", "fused_walls", "scatter"),
                         doc="pair-force kernels: split = each pair once, per-slot forces, then a gather "
                             "(the reference); scatter = each pair once, added straight to both particles "
                             "(the CPU's choice under auto: serial threads keep it bit-identical to split); "
                             "fused = one kernel, each pair in both partners (least memory traffic, CUDA's "
-                            "choice under auto)")
+                            "choice under auto), then the wall kernel; fused_walls = the walls inside the "
+                            "fused kernel (one launch, but slower on an H100)")
     domain_lo: list[float] = param([], doc="cell-grid box corner (default: from walls and particles)")
     domain_hi: list[float] = param([])
 
@@ -156,7 +157,7 @@ class Simulation:
         self.forces = forces
         # the fused path double-buffers the springs: self.hist is _hists[_cur]
         self._hists = [wp.zeros(n * mn, dtype=v3, device=dev)]
-        self._hists.append(wp.zeros_like(self._hists[0]) if forces == "fused" else self._hists[0])
+        self._hists.append(wp.zeros_like(self._hists[0]) if self.fused else self._hists[0])
         self._cur = 0
         self.nbr_b = wp.zeros_like(self.nbr)
         self.nbr_count_b = wp.zeros_like(self.nbr_count)
@@ -292,7 +293,7 @@ class Simulation:
 
     @property
     def fused(self) -> bool:
-        return self.forces == "fused"
+        return self.forces in ("fused", "fused_walls")
 
     @property
     def hist(self):
@@ -304,15 +305,18 @@ class Simulation:
         e_pp, e_pw = law.e_eff_pp, law.e_eff_pw
         if self.fused:
             old, new = self._hists[self._cur], self._hists[1 - self._cur]
-            wp.launch(K.pair_forces_fused, n, inputs=[
-                self.x, self.v, self.w, self.radius, self.active, self.nbr, self.nbr_count, self.mirror,
-                old, new, *self.nb_stride, law.kn, e_pp, law.gamma_n, law.kt, law.gamma_t, law.mu_pp, cfg.dt,
-                cfg.max_overlap_ratio, self.pp_fn, self.wall_v, self.wall_nv, self.wall_n, self.wall_group,
-                self.wall_on, self.wall_off, self.step_ctr, self.wc, self.wc_count, self.whist, *self.wc_stride,
-                e_pw, law.mu_pw, self.cpoint, self.cdist, self.wf_n, self.wf_t, self.f, self.t, self.err], device=dev)
+            pairs = [self.x, self.v, self.w, self.radius, self.active, self.nbr, self.nbr_count, self.mirror,
+                     old, new, *self.nb_stride, law.kn, e_pp, law.gamma_n, law.kt, law.gamma_t, law.mu_pp, cfg.dt,
+                     cfg.max_overlap_ratio, self.pp_fn]
             self._cur = 1 - self._cur       # host bookkeeping; graph replays account for it
-            return                          # walls included
-        if self.forces == "scatter":
+            if self.forces == "fused_walls":
+                wp.launch(K.pair_wall_forces_fused, n, inputs=pairs + [
+                    self.wall_v, self.wall_nv, self.wall_n, self.wall_group, self.wall_on, self.wall_off,
+                    self.step_ctr, self.wc, self.wc_count, self.whist, *self.wc_stride, e_pw, law.mu_pw,
+                    self.cpoint, self.cdist, self.wf_n, self.wf_t, self.f, self.t, self.err], device=dev)
+                return                      # walls included
+            wp.launch(K.pair_forces_fused, n, inputs=pairs + [self.f, self.t, self.err], device=dev)
+        elif self.forces == "scatter":
             self.f.zero_()
             self.t.zero_()
             wp.launch(K.pair_forces_scatter, n, inputs=[
