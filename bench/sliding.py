@@ -15,6 +15,7 @@ difference then includes that reference's own grid error, printed separately).
     python bench/sliding.py --device cuda --n 1024 4096 16384 65536
     python bench/sliding.py --n 1024 2048 --steps-per-period 64
     python bench/sliding.py --n 4096 65536 --2d 256 --fft warp   # FFT backend (default auto)
+    python bench/sliding.py --n 1024 --2d 64 128 256 512         # 2-D: error up to --ref-max-2d
 
 Every row names the FFT backend it used (`host` = scipy, `warp` = Warp kernels) and the
 wall time per CG iteration of its timed steps.
@@ -57,7 +58,10 @@ def main(argv=None) -> int:
                     help="FFT of the CG: scipy on the host, Warp kernels on the device, or auto")
     ap.add_argument("--2d", dest="two_d", type=int, nargs="*", default=None, metavar="N",
                     help="also time one period of a 2-D egg-box surface on N x N grids (e.g. 128 256 512 1024); "
-                         "no dense reference exists there, so no error column")
+                         "sizes up to --ref-max-2d run to steady state with an error against the dense "
+                         "2-D steady-state solver, larger ones time one period")
+    ap.add_argument("--ref-max-2d", type=int, default=256,
+                    help="largest 2-D N x N with the dense steady-state reference (a few thousand contact points)")
     args = ap.parse_args(argv)
 
     m = standard_solid()
@@ -110,11 +114,13 @@ def main(argv=None) -> int:
 
 
 def bench_2d(args, m, v):
-    """One timed period of A cos(kx x) cos(ky y) (lambda_x = lambda_y = 200 um) at 0.1 p*_1D."""
+    """A cos(kx x) cos(ky y) (lambda_x = lambda_y = 200 um) at 0.1 p*_1D: up to --ref-max-2d
+    slid to steady state and compared with the dense 2-D steady-state solver on the same grid,
+    above that one timed period from the instant start (timing only)."""
     p = 0.1 * vr.westergaard_full_pressure(A, LAM, m.E_inf / (1 - NU ** 2))
     print(f"# 2-D egg-box, partial contact, p = {p:.4g} Pa, {args.steps_per_period} steps/period")
     print(f"{'N x N':>11} {'fft':>5} {'s/period':>10} {'ms/step':>9} {'CG it/step':>10} {'ms/CG it':>9} "
-          f"{'contact':>8} {'mu':>12}")
+          f"{'contact':>8} {'periods':>7} {'steady':>6} {'mu':>12} {'mu_ref':>12} {'rel err':>9} {'ref s':>7}")
     for n in args.two_d:
         X, Y = np.meshgrid(np.arange(n) / n, np.arange(n) / n)
         h = A * np.cos(2 * np.pi * X) * np.cos(2 * np.pi * Y)
@@ -122,6 +128,23 @@ def bench_2d(args, m, v):
                             poisson=NU, pressure=p, options=SolverOptions(tol=args.cg_tol, max_iter=20000,
                                                                           fft=args.fft),
                             device=args.device)
+        if n <= args.ref_max_2d:
+            t0 = time.perf_counter()
+            ref = steady_state(m, h, LAM, v, poisson=NU, pressure=p, width=LAM)
+            t_ref = time.perf_counter() - t0
+            sc.start()
+            it0 = sc.iterations_total
+            t0 = time.perf_counter()
+            run = run_to_steady(sc, args.steps_per_period, max_periods=args.max_periods,
+                                steady_tol=args.steady_tol, max_wall_s=args.max_wall)
+            wall = time.perf_counter() - t0
+            mu = run.steady["mu_hysteresis"]
+            print(f"{n:>5} x {n:<5} {sc.fft_backend:>5} {wall / run.periods:>10.3f} {1e3 * wall / sc.steps:>9.2f} "
+                  f"{run.iterations_total / max(1, sc.steps):>10.1f} "
+                  f"{1e3 * wall / max(1, sc.iterations_total - it0):>9.3f} {run.steady['contact_fraction']:>8.3f} "
+                  f"{run.periods:>7} {str(run.steady_state_reached):>6} {mu:>12.6e} {ref.mu_hysteresis:>12.6e} "
+                  f"{mu / ref.mu_hysteresis - 1:>9.2e} {t_ref:>7.2f}", flush=True)
+            continue
         sc.start()
         it0 = sc.iterations_total
         t0 = time.perf_counter()
@@ -135,7 +158,7 @@ def bench_2d(args, m, v):
         ms_it = 1e3 * wall / max(1, sc.iterations_total - it0)
         print(f"{n:>5} x {n:<5} {sc.fft_backend:>5} {per:>10.3f} {1e3 * wall / sc.steps:>9.2f} "
               f"{sc.iterations_total / (sc.steps + 1):>10.1f} {ms_it:>9.3f} "
-              f"{r.contact_fraction:>8.3f} {r.mu_hysteresis:>12.4e}", flush=True)
+              f"{r.contact_fraction:>8.3f} {1:>7} {'-':>6} {r.mu_hysteresis:>12.4e} {'(timing only)':>12}", flush=True)
 
 
 if __name__ == "__main__":

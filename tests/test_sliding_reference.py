@@ -129,3 +129,54 @@ def test_reference_bad_input_names_field():
     with pytest.raises(InputError, match="^modulus"):
         steady_state(standard_solid(), sine(16), LAM, 1e-3, pressure=1e5, modulus="rubbery")
     assert isinstance(standard_solid(), PronyModel)
+
+
+# ---- the steady-state solver on 2-D surfaces ----------------------------------------------
+
+def test_steady_2d_y_uniform_surface_equals_the_profile():
+    # a surface that does not vary along y is the plane-strain problem: same friction, contact, approach
+    m = standard_solid()
+    v = 200e-6 / (2 * math.pi * 5.58e-3)
+    h1 = 1e-6 * np.cos(2 * math.pi * np.arange(64) / 64)
+    a = steady_state(m, h1, 200e-6, v, pressure=2e4)
+    b = steady_state(m, np.tile(h1, (4, 1)), 200e-6, v, pressure=2e4, width=50e-6)
+    assert 0 < a.contact_fraction < 1
+    assert b.mu_hysteresis == pytest.approx(a.mu_hysteresis, rel=1e-10)
+    assert b.contact_fraction == a.contact_fraction
+    assert b.penetration == pytest.approx(a.penetration, rel=1e-10)
+    assert b.pressure.shape == (256,) and b.xi[64 + 5] == pytest.approx(a.xi[5])
+
+
+def test_steady_2d_egg_box_full_contact_closed_form():
+    # h = A cos(kx x) cos(ky y): two plane waves of amplitude A/2, wavevector length |q|, excited at
+    # w = kx v (the motion is along x): mu = |q| kx A^2 E*''(kx v) / (8 p); no time step, so 1e-9
+    m = standard_solid()
+    A, lx, ly = 1e-6, 200e-6, 100e-6
+    kx, ky = 2 * math.pi / lx, 2 * math.pi / ly
+    q, v = math.hypot(kx, ky), 1.0 / (kx * 5.58e-3)
+    X, Y = np.meshgrid(np.arange(32) * lx / 32, np.arange(16) * ly / 16)
+    Es = complex(m.plane_strain(kx * v, 0.5))
+    p = 1.5 * q * A * abs(Es) / 2
+    s = steady_state(m, A * np.cos(kx * X) * np.cos(ky * Y), lx, v, pressure=p, width=ly)
+    assert s.contact_fraction == 1.0
+    assert s.mu_hysteresis == pytest.approx(q * kx * A ** 2 * Es.imag / (8 * p), rel=1e-9)
+
+
+def test_steady_2d_modes_across_the_motion_are_relaxed():
+    # h = A cos(ky y) only varies across the sliding direction: in the moving frame nothing
+    # changes, so the rubber answers with its relaxed modulus (partial contact: 5 kPa < p* = 31 kPa)
+    m = standard_solid()
+    Y = np.meshgrid(np.arange(8), np.arange(32) * 200e-6 / 32)[1]
+    h = 1e-6 * np.cos(2 * math.pi * Y / 200e-6)
+    s = steady_state(m, h, 50e-6, 0.01, pressure=5e3, width=200e-6)
+    r = steady_state(m, h, 50e-6, 0.01, pressure=5e3, width=200e-6, modulus="relaxed")
+    assert 0 < s.contact_fraction < 1
+    np.testing.assert_allclose(s.pressure, r.pressure, rtol=1e-9, atol=1e-9 * s.pressure.max())
+
+
+def test_steady_2d_bad_input_names_field():
+    m = standard_solid()
+    with pytest.raises(InputError, match="^heights"):
+        steady_state(m, np.zeros((2, 2, 2)), 1e-4, 1e-3, pressure=1e4)
+    with pytest.raises(InputError, match="^width"):
+        steady_state(m, np.zeros((4, 4)), 1e-4, 1e-3, pressure=1e4, width=-1.0)

@@ -45,3 +45,25 @@ def test_egg_box_full_contact_closed_form():
     assert run.steady["mu_hysteresis"] == pytest.approx(mu, rel=5e-3)
     assert run.steady["power_dissipated"] == pytest.approx(run.steady["power_friction"], rel=5e-3)
     assert sc.pressure().shape == (ny, nx)
+
+
+def test_egg_box_partial_contact_converges_to_the_2d_steady_state():
+    # 5.8 % contact of A cos(kx) cos(ky) (64 x 64, w tau = 1): the time-marcher against the
+    # independent 2-D steady-state solver (active set, dense, no time stepping). Measured
+    # 0.19 % (mu) and 0.09 % (approach): the contact edges move between grid points as the
+    # surface slides, which the steady frame does not see; 0.5 % allowed, as for the 1-D cases
+    from warptribo.contact.steady_state import steady_state
+
+    m = standard_solid()
+    v = LAM / (2 * np.pi * TAU)
+    k = 2 * np.pi / LAM
+    X, Y = np.meshgrid(np.arange(64) * LAM / 64, np.arange(64) * LAM / 64)
+    h = A * np.cos(k * X) * np.cos(k * Y)
+    ref = steady_state(m, h, LAM, v, pressure=3142.0)
+    assert 0.03 < ref.contact_fraction < 0.1
+    sc = SlidingContact(m, h, LAM, dt=LAM / v / 128, motion=Motion(speed=v), poisson=NU, pressure=3142.0)
+    run = run_to_steady(sc, 128, max_periods=30, steady_tol=1e-4)
+    assert run.steady_state_reached
+    assert run.steady["mu_hysteresis"] == pytest.approx(ref.mu_hysteresis, rel=5e-3)
+    assert run.steady["penetration"] == pytest.approx(ref.penetration, rel=5e-3)
+    assert run.steady["power_dissipated"] == pytest.approx(run.steady["power_friction"], rel=5e-3)

@@ -23,6 +23,11 @@ contact algorithms) on the non-symmetric circulant influence matrix
 3. drop points with ``p < 0``, add points with a negative gap; repeat until the set is
    stable (a repeated set switches to dropping only the most negative pressure).
 
+A 2-D surface ``(ny, nx)`` (3-D contact, sliding along x) works the same way on the flattened
+grid: mode ``(kx, ky)`` has the compliance ``2/(|q| E~)`` with ``|q|`` the wavevector length,
+and E~ is taken at the frequency ``|kx| v`` of the motion (modes with kx = 0 see a steady
+load: relaxed modulus).
+
 Returns :class:`SteadyState` with the pressure, displacement, gap, approach, friction
 (``mu = -sign(v) sum p h' / sum p``), contact fraction and the active-set iterations.
 The cost grows with the cube of the number of contact points, not of the grid: long cells
@@ -60,66 +65,108 @@ class SteadyState:
         return (m + interface_mu) / (1.0 - interface_mu * m)
 
 
-def influence_kernel(material: PronyModel, n: int, length: float, speed: float, poisson: float = 0.5,
-                     modulus: str = "complex", layer_thickness: float | None = None) -> np.ndarray:
+def influence_kernel(material: PronyModel, n, length: float, speed: float, poisson: float = 0.5,
+                     modulus: str = "complex", layer_thickness: float | None = None,
+                     width: float | None = None) -> np.ndarray:
     """Real-space kernel c(xi_j) of the steady moving-frame compliance (see module doc).
 
-    ``modulus``: ``complex`` (viscoelastic at |k| v), ``relaxed`` or ``glassy`` (elastic);
+    ``n``: points of a profile, or ``(ny, nx)`` for a 2-D surface over ``length`` (x, sliding)
+    x ``width`` (y; default square cells). In 2-D a mode (kx, ky) has the half-space
+    compliance 2/|q| (|q| the wavevector length) but oscillates at |kx| v: the motion is along
+    x, so modes with kx = 0 are loaded steadily (relaxed modulus).
+    ``modulus``: ``complex`` (viscoelastic at |kx| v), ``relaxed`` or ``glassy`` (elastic);
     ``layer_thickness``: None (half-space) or the bonded layer's thickness [m]."""
     h_layer = check_layer_thickness(layer_thickness)
-    kk = 2 * np.pi * np.fft.fftfreq(n, d=length / n)
+    shape = (int(n),) if np.ndim(n) == 0 else tuple(int(m) for m in n)
+    nx = shape[-1]
+    kx = 2 * np.pi * np.fft.fftfreq(nx, d=length / nx)
+    if len(shape) == 1:
+        kk, q = kx, np.abs(kx)
+    else:
+        ny = shape[0]
+        W = width if width is not None else length * ny / nx
+        ky = 2 * np.pi * np.fft.fftfreq(ny, d=W / ny)
+        kk, KY = np.meshgrid(kx, ky)
+        q = np.hypot(kk, KY)
     s = 1.0 / (1.0 - poisson ** 2)
     w = np.abs(kk) * abs(speed)
     if modulus == "complex":
-        E = material.complex_modulus(w) * s
+        E = material.complex_modulus(w.reshape(-1)).reshape(shape) * s
     elif modulus == "relaxed":
-        E = np.full(n, material.E_inf * s, dtype=complex)
+        E = np.full(shape, material.E_inf * s, dtype=complex)
     elif modulus == "glassy":
-        E = np.full(n, material.E0 * s, dtype=complex)
+        E = np.full(shape, material.E0 * s, dtype=complex)
     else:
         raise InputError(f"modulus: {modulus!r} is not allowed; allowed: complex, relaxed, glassy")
     sgn = 1.0 if speed >= 0 else -1.0
     Et = np.where(sgn * kk > 0, np.conj(E), E)
-    c = surface_compliance(kk, h_layer, poisson)          # per unit modulus; c[0] = c_0 or 0
-    spec = np.zeros(n, dtype=complex)
-    nz = kk != 0
+    c = surface_compliance(q.reshape(-1), h_layer, poisson).reshape(shape)   # per unit modulus; c at q = 0: c_0 or 0
+    spec = np.zeros(shape, dtype=complex)
+    nz = q != 0
     spec[nz] = c[nz] / Et[nz]
-    if c[0] > 0:
+    mean = (0,) * len(shape)
+    if c[mean] > 0:
         # the mean mode is loaded steadily: relaxed modulus (glassy for modulus="glassy")
         E_mean = (material.E0 if modulus == "glassy" else material.E_inf) * s
         if E_mean <= 0:
             raise InputError("material: the mean mode of a compressible layer needs a relaxed modulus "
                              "E_inf > 0 (it would creep without bound); use poisson = 0.5 or another material")
-        spec[0] = c[0] / E_mean
-    spec[n // 2] = spec[n // 2].real             # Nyquist: the real part keeps the kernel real
-    return np.fft.ifft(spec).real
+        spec[mean] = c[mean] / E_mean
+    if len(shape) == 1:
+        spec[nx // 2] = spec[nx // 2].real       # Nyquist: the real part keeps the kernel real
+        return np.fft.ifft(spec).real
+    # 2-D: the real part of the inverse transform keeps the Hermitian part of the spectrum
+    # (exact except on the Nyquist lines, where a mode is its own partner)
+    return np.fft.ifft2(spec).real
 
 
 def steady_state(material: PronyModel, heights, length: float, speed: float, *, poisson: float = 0.5,
                  pressure: float | None = None, penetration: float | None = None, modulus: str = "complex",
-                 max_iter: int = 300, layer_thickness: float | None = None, slope=None) -> SteadyState:
+                 max_iter: int = 300, layer_thickness: float | None = None, slope=None,
+                 width: float | None = None) -> SteadyState:
     """Steady sliding of the periodic profile ``heights`` (samples at xi_j = j L/N, heights
     towards the rubber) at ``speed`` under mean ``pressure`` or approach ``penetration``
     (below the mean deformed surface; below the undeformed surface with a compressible
     layer), on a half-space or a layer of thickness ``layer_thickness`` [m]. ``slope``: the
     exact dh/dxi at the samples (default: the spectral derivative of ``heights``, which rings
-    where the periodic profile has kinks, e.g. a parabola's ends or touching fine cylinders)."""
-    h = np.asarray(heights, dtype=float).reshape(-1)
+    where the periodic profile has kinks, e.g. a parabola's ends or touching fine cylinders).
+
+    ``heights`` may also be a 2-D surface ``(ny, nx)`` over ``length`` (x, the sliding
+    direction) x ``width`` (default square cells): the same active set on the flattened grid
+    with the 2-D kernel of :func:`influence_kernel`; the fields come back flat (row-major)
+    and ``xi`` holds the x of every point. Dense solves on the contact set: a few thousand
+    contact points are the practical limit (about 256 x 256 at 5 % contact)."""
+    h2 = np.asarray(heights, dtype=float)
+    if h2.ndim not in (1, 2):
+        raise InputError(f"heights: a profile or a 2-D surface, got {h2.ndim} dimensions")
+    shape = h2.shape
+    h = h2.reshape(-1)
     n = h.size
-    if n < 4:
-        raise InputError(f"heights: need at least 4 points, got {n}")
+    if min(shape) < (4 if h2.ndim == 1 else 2) or n < 4:
+        raise InputError(f"heights: need at least 4 points, got shape {shape}")
+    if width is not None and not (width > 0 and math.isfinite(width)):
+        raise InputError(f"width: {width!r} m is out of range; allowed: > 0")
     if (pressure is None) == (penetration is None):
         raise InputError("pressure: give exactly one of pressure and penetration")
     if pressure is not None and not (pressure > 0 and math.isfinite(pressure)):
         raise InputError(f"pressure: {pressure!r} Pa is out of range; allowed: > 0")
     if not math.isfinite(speed):
         raise InputError(f"speed: must be finite, got {speed!r}")
-    c = influence_kernel(material, n, length, speed, poisson, modulus, layer_thickness)
-    c_hat = np.fft.fft(c)
-    mean_mode_rigid = abs(c_hat[0]) <= 1e-14 * np.abs(c_hat).max()
+    c2 = influence_kernel(material, shape if h2.ndim == 2 else n, length, speed, poisson, modulus,
+                          layer_thickness, width)
+    c_hat = np.fft.fftn(c2)
+    mean_mode_rigid = abs(c_hat.flat[0]) <= 1e-14 * np.abs(c_hat).max()
+    nx = shape[-1]
+    c = c2.reshape(-1)
 
-    def apply_M(p):                    # M @ p for the circulant M_ij = c[(i - j) mod n]
-        return np.fft.ifft(c_hat * np.fft.fft(p)).real
+    def apply_M(p):                    # M @ p for the circulant M_ij = c[(i - j) mod n] (per axis in 2-D)
+        return np.fft.ifftn(c_hat * np.fft.fftn(p.reshape(shape))).real.reshape(-1)
+
+    def block(I):                      # the dense M_II
+        if h2.ndim == 1:
+            return c[(I[:, None] - I[None, :]) % n]
+        iy, ix = np.divmod(I, nx)
+        return c2[(iy[:, None] - iy[None, :]) % shape[0], (ix[:, None] - ix[None, :]) % nx]
 
     f = h - h.max()
     load = pressure is not None
@@ -140,7 +187,7 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
     if not load and D <= 0:
         p[:] = 0.0
         u = np.zeros(n)
-        return SteadyState(np.arange(n) * length / n, p, u, u - f - D, D, 0.0, 0.0, 0.0, 0, 0.0)
+        return SteadyState(np.tile(np.arange(nx) * length / nx, n // nx), p, u, u - f - D, D, 0.0, 0.0, 0.0, 0, 0.0)
     scale = float(np.ptp(h))
     it = 0
     for it in range(1, max_iter + 1):
@@ -150,7 +197,7 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
             raise SimulationError("steady_state: the contact set became empty")
         if load:
             K = np.zeros((m + 1, m + 1))
-            K[:m, :m] = c[(I[:, None] - I[None, :]) % n]
+            K[:m, :m] = block(I)
             K[:m, m] = -1.0
             K[m, :m] = 1.0
             rhs = np.concatenate([f[I], [n * pressure]])
@@ -161,7 +208,7 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
                 raise SimulationError("steady_state: the penetration gives full contact, where the mean "
                                       "pressure is undetermined (half-space or incompressible layer); "
                                       "prescribe the pressure")
-            pI = np.linalg.solve(c[(I[:, None] - I[None, :]) % n], f[I] + D)
+            pI = np.linalg.solve(block(I), f[I] + D)
         p = np.zeros(n)
         p[I] = pI
         u = apply_M(p)
@@ -179,9 +226,9 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
         active = new
     else:
         raise SimulationError(f"steady_state: active set did not settle in {max_iter} iterations")
-    if slope is None:
-        kk = 2 * np.pi * np.fft.fftfreq(n, d=length / n)
-        slope = np.fft.ifft(1j * kk * np.fft.fft(h)).real
+    if slope is None:                  # dh/dx along the sliding direction (rows in 2-D)
+        kk = 2 * np.pi * np.fft.fftfreq(nx, d=length / nx)
+        slope = np.fft.ifft(1j * kk * np.fft.fft(h2, axis=-1), axis=-1).real.reshape(-1)
     else:
         slope = np.asarray(slope, dtype=float).reshape(-1)
         if slope.shape != h.shape or not np.all(np.isfinite(slope)):
@@ -192,4 +239,5 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
     on = p > 0
     res = max(float(np.abs(gap[on]).max()) if on.any() else 0.0,
               float(max(0.0, -gap[~on].min())) if (~on).any() else 0.0) / scale
-    return SteadyState(np.arange(n) * length / n, p, u, gap, D, float(P / n), mu, float(on.mean()), it, res)
+    xi = np.tile(np.arange(nx) * length / nx, n // nx)
+    return SteadyState(xi, p, u, gap, D, float(P / n), mu, float(on.mean()), it, res)
