@@ -592,15 +592,17 @@ def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 
             raise InputError(f"ramp_time: {sc.motion.ramp_time:g} s must be a whole number of time steps "
                              f"of {sc.dt:g} s")
     t0 = time.perf_counter()
-    first = sc.start()
-    rows = [first]
-    if on_step:
-        on_step(first)
-    for _ in range(ramp_steps):
-        r = sc.step()
+    rows = []
+
+    def record(r: StepResult) -> StepResult:
         rows.append(r)
         if on_step:
             on_step(r)
+        return r
+
+    record(sc.start())
+    for _ in range(ramp_steps):
+        record(sc.step())
     means = []
     snaps = []
     reached = False
@@ -608,10 +610,7 @@ def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 
     for period in range(1, max_periods + 1):
         start = len(rows) - 1
         for j in range(steps_per_period):
-            r = sc.step()
-            rows.append(r)
-            if on_step:
-                on_step(r)
+            r = record(sc.step())
             if every and (j + 1) % every == 0:
                 snaps.append((r.t, r.s, sc.pressure()))
         m = _period_mean(rows[start:])

@@ -158,6 +158,7 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
     mean_mode_rigid = abs(c_hat.flat[0]) <= 1e-14 * np.abs(c_hat).max()
     nx = shape[-1]
     c = c2.reshape(-1)
+    xi = np.tile(np.arange(nx) * length / nx, n // nx)      # x of every point (row-major in 2-D)
 
     def apply_M(p):                    # M @ p for the circulant M_ij = c[(i - j) mod n] (per axis in 2-D)
         return np.fft.ifftn(c_hat * np.fft.fftn(p.reshape(shape))).real.reshape(-1)
@@ -187,7 +188,7 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
     if not load and D <= 0:
         p[:] = 0.0
         u = np.zeros(n)
-        return SteadyState(np.tile(np.arange(nx) * length / nx, n // nx), p, u, u - f - D, D, 0.0, 0.0, 0.0, 0, 0.0)
+        return SteadyState(xi, p, u, u - f - D, D, 0.0, 0.0, 0.0, 0, 0.0)
     scale = float(np.ptp(h))
     it = 0
     for it in range(1, max_iter + 1):
@@ -239,5 +240,4 @@ def steady_state(material: PronyModel, heights, length: float, speed: float, *, 
     on = p > 0
     res = max(float(np.abs(gap[on]).max()) if on.any() else 0.0,
               float(max(0.0, -gap[~on].min())) if (~on).any() else 0.0) / scale
-    xi = np.tile(np.arange(nx) * length / nx, n // nx)
     return SteadyState(xi, p, u, gap, D, float(P / n), mu, float(on.mean()), it, res)

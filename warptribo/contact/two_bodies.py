@@ -270,19 +270,17 @@ class _HalfPlane(PronyModes):
         self.E0 = self.Einf + float(self.Ei.sum())
         self.I = _step_integrals(dt, self.tau) if self.nt else None
         self.spec = kernel_spectrum(self.N, h, body.depth, nu)
-        self.wp, self.device, self.cpu = wp, device, device.is_cpu
+        self.wp, self.device = wp, device
+        self._io = HostIO(device)
         self.dissipated = 0.0           # J/m, during the marching
         self.eps = np.zeros(self.N)     # latest strain (host copy)
         self.w = np.zeros(self.N)       # latest displacement
 
     def _get(self, a) -> np.ndarray:
-        return np.array(a.numpy())      # a copy (on the CPU .numpy() is a live view)
+        return np.array(self._io.host(a))      # a copy (on the CPU the host value is a live view)
 
     def _set(self, a, values) -> None:
-        if self.cpu:
-            a.numpy()[:] = values
-        else:
-            a.assign(np.ascontiguousarray(values, dtype=float))
+        self._io.put(a, values)
 
     def history(self) -> np.ndarray:
         """H of the coming step: p(n+1) = E_eff eps(n+1) + H (zero before the first step)."""

@@ -454,9 +454,10 @@ def pair_wall_forces_fused(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec
                            wf_n: wp.array(dtype=wp.vec3d), wf_t: wp.array(dtype=wp.vec3d),
                            f: wp.array(dtype=wp.vec3d), t: wp.array(dtype=wp.vec3d), err: wp.array(dtype=wp.int32)):
     """``fused_walls`` path: the fused pairs, then the particle's wall contacts in slot order
-    (as :func:`wall_forces`), in one launch. One launch less per step, but the H100 ran it
-    slower than pairs + a separate wall kernel (16 % at 38k, 34 % at 384k spheres), so
-    ``auto`` takes ``fused``."""
+    (as :func:`wall_forces`), in one launch. One launch less per step, but on an H100 the code
+    with this kernel ran 16 % (38k spheres) / 34 % (384k) slower than session 2's code with a
+    separate wall kernel (two commits apart, not yet a same-commit comparison), so ``auto``
+    takes ``fused``."""
     i = wp.tid()
     fi, ti = fused_pair_sums(i, x, v, w, radius, active, nbr, count, mirror, hist_old, hist_new, ist, sst,
                              kn_const, e_eff, gamma_n, kt, gamma_t, mu, dt, max_overlap_ratio, fn_out, err)

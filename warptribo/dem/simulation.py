@@ -48,7 +48,7 @@ class DemConfig:
                             "(the CPU's choice under auto: serial threads keep it bit-identical to split); "
                             "fused = one kernel, each pair in both partners (least memory traffic, CUDA's "
                             "choice under auto), then the wall kernel; fused_walls = the walls inside the "
-                            "fused kernel (one launch, but slower on an H100)")
+                            "fused kernel (one launch; measured slower on an H100, docs/results.md)")
     domain_lo: list[float] = param([], doc="cell-grid box corner (default: from walls and particles)")
     domain_hi: list[float] = param([])
 
