@@ -9,12 +9,14 @@ scene=$1; stop=${2:-400}; tag=${3:-}; shift $(( $# < 3 ? $# : 3 ))
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
 export WARP_CACHE_PATH=/tmp/warp-cache PYTHONUNBUFFERED=1
 dir=runs/$scene-paper${tag:+-$tag}
-args=(--device cuda --set frame_every_s=0.25 --set stop_after_s=$stop -q)
+# PRESET / DEVICE (defaults paper / cuda) only for trying the script out on a CPU with a small preset
+preset=${PRESET:-paper}
+args=(--device ${DEVICE:-cuda} --set frame_every_s=0.25 --set stop_after_s=$stop -q)
 for kv in "$@"; do args+=(--set "$kv"); done
 if [ -f "$dir/checkpoint.json" ]; then
-  python3 -m warptribo.cli run "$scene" -p paper --resume "$dir" "${args[@]}"
+  python3 -m warptribo.cli run "$scene" -p "$preset" --resume "$dir" "${args[@]}"
 else
-  python3 -m warptribo.cli run "$scene" -p paper --out "$dir" "${args[@]}"
+  python3 -m warptribo.cli run "$scene" -p "$preset" --out "$dir" "${args[@]}"
 fi
 name=${scene}_paper${tag:+_$tag}
 cp "$dir/summary.json" "$OUT/${name}_summary.json"

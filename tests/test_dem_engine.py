@@ -14,7 +14,7 @@ from warptribo.dem.impacts import ImpactSet, run_impacts
 from warptribo.dem.packing import cubic_lattice, rattling_bed
 from warptribo.dem.reference import normal_impact
 from warptribo.dem.simulation import DemConfig, Particles, Simulation
-from warptribo.dem.walls import box
+from warptribo.dem.walls import Wall, box
 from warptribo.errors import InputError, SimulationError
 
 R, RHO = 3e-3, 1319.0
@@ -119,6 +119,31 @@ def test_nan_state_stops_with_a_clear_message():
 def test_neighbour_overflow_is_reported_not_ignored():
     sim = _bed(max_neighbors=3)
     with pytest.raises(SimulationError, match="max_neighbors"):
+        sim.run(2)
+
+
+def test_a_falling_stream_below_the_walls_is_binned_in_its_own_cells():
+    """Particles falling below every wall towards the kill plane (the stream under an outlet)
+    keep their own grid cells: a vertical line of six spheres, 2 d apart, thrown down at 10 m/s
+    past a plate, with room for only two per cell. The grid used to end one cell below the
+    lowest wall or starting point, so the line piled into its bottom layer and overflowed a
+    cell (reported, after the mirror build, as a neighbour overflow)."""
+    wall = Wall("plate", ((0.05, -0.01, 0.0), (0.07, -0.01, 0.0), (0.07, 0.01, 0.0), (0.05, 0.01, 0.0)))
+    z = 0.01 + 2 * D * np.arange(6)
+    p = Particles(x=np.c_[np.zeros(6), np.zeros(6), z], radius=R, density=RHO, v=np.tile([0.0, 0.0, -10.0], (6, 1)))
+    sim = Simulation(p, [wall], ContactLaw(), DemConfig(dt=5e-6, kill_z=-0.2, max_per_cell=2,
+                                                        impact_speed_max=0.5), "cpu")
+    assert sim.grid_origin[2] <= -0.2
+    sim.run(2000)                                        # 0.01 s: the whole line is below z = -0.02
+    assert sim.active_mask().all() and np.all(sim.positions()[:, 2] < -0.02)
+
+
+def test_error_codes_name_the_cause_not_its_consequence():
+    # a cell overflow loses particles from their partners' lists as well: the larger code wins
+    import warptribo.dem.dem_kernels as K
+    assert K.ERR_OVERFLOW_CELL > K.ERR_OVERFLOW_NBR > K.ERR_ASYMMETRIC
+    sim = _bed(max_per_cell=1)          # a dense bed: some cell holds two centres
+    with pytest.raises(SimulationError, match="max_per_cell"):
         sim.run(2)
 
 

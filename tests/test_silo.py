@@ -12,7 +12,8 @@ import h5py
 import numpy as np
 import pytest
 
-from warptribo.dem.containers import pyramidal_hopper, strip_area
+from warptribo.dem.containers import flat_silo, pyramidal_hopper, strip_area
+from warptribo.dem.silo_diagnostics import stagnant_fraction, stagnant_wall_fraction, wall_layer
 from warptribo.errors import InputError
 from warptribo.runner import run_scene
 
@@ -139,6 +140,7 @@ def test_demo_flat_silo_is_funnel_flow_with_a_beverloo_rate(tmp_path):
         s = run_scene("flat_silo", "demo", "cpu", tmp_path / "f", {**SHORT, "t_end_s": "0.65"}, quiet=True)
     assert s["flow_pattern"] == "funnel"
     assert s["stagnant_fraction"] > 0.2
+    assert s["stagnant_wall_fraction"] > 0.2
     assert s["friction_share_direct_at_rest"] > 0          # the walls carry part of the weight
     lo, hi = s["beverloo_band_kg_s"]          # W = C rho_b sqrt(g) (D - k d)^2.5, D = 2L/sqrt(pi)
     assert lo <= s["discharge_rate_kg_s"] <= hi
@@ -152,4 +154,65 @@ def test_demo_hopper_is_mass_flow(tmp_path):
                       quiet=True)
     assert s["flow_pattern"] == "mass"
     assert s["stagnant_fraction"] < 0.05
+    assert s["stagnant_wall_fraction"] < 0.05
     assert s["discharge_rate_kg_s"] > 0
+
+
+D = 0.006
+
+
+def _flat_silo_bed(n_side=20, n_layers=40):
+    """Centres of a cubic bed filling a 27d flat silo (pitch 1.3 d) and the bed's wall layer."""
+    c = flat_silo(D)
+    g = (np.arange(n_side) - (n_side - 1) / 2) * 1.3 * D
+    z = (np.arange(n_layers) + 0.6) * 1.3 * D
+    x = np.array([(a, b, h) for h in z for b in g for a in g])
+    return c, x, wall_layer(c.walls, c.outlet, x, D)
+
+
+def test_wall_layer_is_the_material_within_one_diameter_of_the_walls_but_not_the_outlet():
+    c, x, near = _flat_silo_bed()
+    half = 13.5 * D
+    dist = np.minimum.reduce([half - np.abs(x[:, 0]), half - np.abs(x[:, 1]), x[:, 2]])
+    outlet = (np.abs(x[:, 0]) < 4 * D) & (np.abs(x[:, 1]) < 4 * D)
+    # the bottom plate has the outlet cut out: above the outlet only the side walls count
+    dist_no_outlet = np.where(outlet, np.minimum(half - np.abs(x[:, 0]), half - np.abs(x[:, 1])), dist)
+    assert np.array_equal(near, dist_no_outlet < D)
+    assert near.sum() > 0 and (~near).sum() > 0
+
+
+def test_plug_flow_has_no_stagnant_wall_layer_however_far_it_moved():
+    c, x, near = _flat_silo_bed()
+    inside = np.ones(len(x), bool)
+    for drop in (0.3 * D, 20 * D):
+        moved = x - [0.0, 0.0, drop]
+        assert stagnant_wall_fraction(x, moved, inside, near) == 0.0
+    # the fixed-threshold bed measure calls a slow plug "stagnant": the reason it no longer decides
+    assert stagnant_fraction(x, x - [0.0, 0.0, 0.3 * D], inside, D) == 1.0
+
+
+def test_dead_corners_are_stagnant_whatever_the_depth_of_the_plug_above():
+    """Funnel flow: a dead ring on the bottom plate and the lowest wall band creeps (0.05 x the
+    descent of the plug above it); its share of the wall layer is the same for a shallow and a
+    deep bed, while its share of the whole bed falls with the depth."""
+    shares, bed = [], []
+    for layers in (20, 80):
+        c, x, near = _flat_silo_bed(n_layers=layers)
+        inside = np.ones(len(x), bool)
+        r = np.maximum(np.abs(x[:, 0]), np.abs(x[:, 1]))
+        dead = (x[:, 2] < 4 * D) & (r > 7 * D)
+        descent = 10 * D
+        moved = x - np.where(dead, 0.05, 1.0)[:, None] * [0.0, 0.0, descent]
+        shares.append(stagnant_wall_fraction(x, moved, inside, near))
+        assert shares[-1] == pytest.approx(np.mean(dead[near]), abs=1e-12)
+        bed.append(np.mean(dead))
+    assert shares[0] > 0.05 and shares[1] > 0.05           # funnel at both depths
+    assert bed[1] < 0.05 < bed[0]                          # the whole-bed share is diluted by the plug
+
+
+def test_stagnant_wall_fraction_ignores_discharged_particles():
+    c, x, near = _flat_silo_bed()
+    inside = np.ones(len(x), bool)
+    moved = x - [0.0, 0.0, 5 * D]
+    inside[near] = False                      # every wall-layer particle has left: nothing to judge
+    assert stagnant_wall_fraction(x, moved, inside, near) == 0.0

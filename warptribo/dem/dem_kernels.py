@@ -16,12 +16,15 @@ to run on any device, and the pair forces are exact negatives of each other.
 
 import warp as wp
 
-# error codes written to err[0] (largest wins)
-ERR_OVERFLOW_CELL = 1
+# error codes written to err[0] (largest wins, so a cause outranks its consequences: a particle
+# left out of a full grid cell is also missing from its partners' lists, which the mirror
+# build reports as an asymmetry)
+ERR_ASYMMETRIC = 1
 ERR_OVERFLOW_NBR = 2
 ERR_OVERFLOW_WALL = 3
-ERR_OVERLAP = 4
-ERR_NAN = 5
+ERR_OVERFLOW_CELL = 4
+ERR_OVERLAP = 5
+ERR_NAN = 6
 
 
 @wp.func
@@ -241,7 +244,7 @@ def build_mirrors(nbr: wp.array(dtype=wp.int32), count: wp.array(dtype=wp.int32)
                 else:
                     hi = mid - 1
             if m < 0:
-                wp.atomic_max(err, 0, ERR_OVERFLOW_NBR)   # j's list overflowed and lost i
+                wp.atomic_max(err, 0, ERR_ASYMMETRIC)   # j's list lacks i (after an overflow)
         mirror[base + s * sst] = m
     first_up[i] = up
 

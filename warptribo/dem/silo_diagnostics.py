@@ -105,6 +105,35 @@ def stagnant_fraction(x_open: np.ndarray, x_now: np.ndarray, still_inside: np.nd
     return float(np.mean(disp[still_inside] < threshold_d * d))
 
 
+def wall_layer(walls, skip: str, x: np.ndarray, d: float) -> np.ndarray:
+    """Particles whose centre lies within one diameter of a container wall (the wall named
+    ``skip``, the outlet, excluded): the material whose motion decides mass vs funnel flow."""
+    from .walls import closest_points
+    near = np.zeros(len(x), bool)
+    for w in walls:
+        if w.name != skip:
+            near |= np.linalg.norm(x - closest_points(w, x), axis=1) < d
+    return near
+
+
+def stagnant_wall_fraction(x_open: np.ndarray, x_now: np.ndarray, still_inside: np.ndarray,
+                           near_wall: np.ndarray, rel: float = 0.1) -> float:
+    """Share of the wall layer (still in the container) that moved less than ``rel`` times
+    the median displacement of the whole bed since the outlet opened.
+
+    Mass flow means all material moves, the layer along the walls included; funnel flow
+    leaves stagnant zones against the walls and on a flat bottom (Jenike's distinction). The
+    wall layer is measured against the bed's own descent, so a deep bed that sinks as a
+    plug above a dead corner does not dilute the dead zone, and slow creep of the dead zone
+    (a fixed displacement threshold would count it as flow) stays small against the descent."""
+    sel = still_inside & near_wall
+    if sel.sum() == 0 or still_inside.sum() == 0:
+        return 0.0
+    disp = np.linalg.norm(x_now - x_open, axis=1)
+    median = float(np.median(disp[still_inside]))
+    return float(np.mean(disp[sel] < rel * median))
+
+
 def beverloo_square(rho_bulk: float, g: float, side: float, d: float, C: float, k: float,
                     form: str = "area") -> float:
     """Beverloo rate for a square outlet of side L [kg/s]:

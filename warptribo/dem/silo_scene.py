@@ -27,7 +27,7 @@ from .contact_law import (ContactLaw, ContactParams, hertz_collision_time, spher
 from .frames import FrameWriter
 from .packing import cubic_lattice
 from .silo_diagnostics import (PressureAccumulator, beverloo_square, discharge_rate, force_balance,
-                               height_bands, stagnant_fraction)
+                               height_bands, stagnant_fraction, stagnant_wall_fraction, wall_layer)
 from .simulation import DemConfig, Particles, Simulation
 
 G = 9.81
@@ -62,7 +62,8 @@ class Params(ContactParams):
     rate_delay_s: float = param(0.1, lo=0.0, units="s", doc="transient skipped before fitting the rate")
     stagnant_eval_fraction: float = param(0.25, lo=0.0, hi=1.0, lo_open=True,
                                           doc="discharged mass fraction at which stagnant zones are measured")
-    stagnant_threshold: float = param(0.05, lo=0.0, hi=1.0, doc="stagnant share above which flow is funnel")
+    stagnant_threshold: float = param(0.05, lo=0.0, hi=1.0,
+                                      doc="stagnant share of the wall layer above which flow is funnel")
     frame_every_s: float = param(0.0, lo=0.0, units="s", doc="viewer frames interval (0: none)")
     checkpoint_every_s: float = param(0.0, lo=0.0, units="s", doc="checkpoint interval (0: none)")
     stop_after_s: float = param(0.0, lo=0.0, units="s wall clock",
@@ -134,6 +135,7 @@ class _Run:
         self.bands = None
         self.ke_open = None
         self.stagnant = None
+        self.stagnant_wall = None
         self.stagnant_at = None
         n_w = len(self.c.walls)
         cols = ["t_s", "ke_trans_J", "ke_rot_J", "n_active", "discharged_kg", "n_contacts_wall"]
@@ -204,6 +206,8 @@ class _Run:
             if frac >= self.p.stagnant_eval_fraction or s == self.n_steps:
                 inside = ~out
                 self.stagnant = stagnant_fraction(self.x_open, pos, inside, self.d)
+                near = wall_layer(self.c.walls, self.c.outlet, self.x_open, self.d)
+                self.stagnant_wall = stagnant_wall_fraction(self.x_open, pos, inside, near)
                 self.stagnant_at = (s * self.p.dt_s, float(frac))
 
     def _frame(self, s: int) -> None:
@@ -227,7 +231,8 @@ class _Run:
         meta = {"params": as_dict(self.p), "step": self.sim.step_count, "series_rows": self.series.ds.shape[0],
                 "frames": self.frames.count if self.frames else 0,
                 "p_rest_samples": self.p_rest.samples, "p_flow_samples": self.p_flow.samples,
-                "ke_open": self.ke_open, "stagnant": self.stagnant, "stagnant_at": self.stagnant_at}
+                "ke_open": self.ke_open, "stagnant": self.stagnant, "stagnant_wall": self.stagnant_wall,
+                "stagnant_at": self.stagnant_at}
         tmp = path.with_name("checkpoint.json.tmp")
         tmp.write_text(json.dumps(meta))
         tmp.replace(path.with_name("checkpoint.json"))
@@ -251,6 +256,7 @@ class _Run:
         self.bands = z["bands"] if len(z["bands"]) else None
         self.ke_open, self.stagnant = meta["ke_open"], meta["stagnant"]
         self.stagnant_at = meta["stagnant_at"]
+        self.stagnant_wall = meta.get("stagnant_wall")   # absent in checkpoints written before it existed
         self.series.truncate(meta["series_rows"])
         if meta["frames"] or "frames" in self.ctx.writer.h5:
             self.frames = FrameWriter(self.ctx.writer, self.sim, self.c, resume_count=meta["frames"])
@@ -303,6 +309,7 @@ def _finish(r: _Run, resumed: bool) -> dict:
     fb = force_balance(sn, st, c, r.weight)
     rate = discharge_rate(t, data["discharged_kg"], p.t_open_s, p.rate_delay_s, float(r.mass.sum()))
     stagnant = r.stagnant if r.stagnant is not None else float("nan")
+    stagnant_wall = r.stagnant_wall if r.stagnant_wall is not None else float("nan")
     profiles = {}
     for h in p.strip_heights_d:
         for phase, acc in (("rest", r.p_rest), ("discharge", r.p_flow)):
@@ -336,9 +343,11 @@ def _finish(r: _Run, resumed: bool) -> dict:
         "discharge_rate_kg_s": rate,
         "discharged_mass_kg": float(data["discharged_kg"][-1]),
         "fill_height_m": _fill_height(r),
-        "stagnant_fraction": stagnant,
+        "stagnant_fraction": stagnant,            # whole bed, moved < 0.5 d
+        "stagnant_wall_fraction": stagnant_wall,  # wall layer, moved < 0.1 x the bed's median: decides the pattern
         "stagnant_measured_at": r.stagnant_at,
-        "flow_pattern": ("funnel" if stagnant > p.stagnant_threshold else "mass") if np.isfinite(stagnant) else "unknown",
+        "flow_pattern": (("funnel" if stagnant_wall > p.stagnant_threshold else "mass")
+                         if np.isfinite(stagnant_wall) else "unknown"),
         "resumed": resumed,
         "complete": True,
         "preset_note": p.note,

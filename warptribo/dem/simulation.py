@@ -95,12 +95,13 @@ class Particles:
         return sphere_mass(self.radius, self.density)
 
 
-_ERRORS = {1: "a grid cell holds more particles than max_per_cell (raise max_per_cell)",
+_ERRORS = {1: "the neighbour lists are not symmetric (internal error; please report it with the run directory)",
            2: "a particle has more neighbours than max_neighbors (raise max_neighbors or reduce the skin)",
            3: "a particle is near more walls than max_wall_contacts (raise max_wall_contacts)",
-           4: "runaway overlap: a contact overlap exceeded max_overlap_ratio * radius "
+           4: "a grid cell holds more particles than max_per_cell (raise max_per_cell)",
+           5: "runaway overlap: a contact overlap exceeded max_overlap_ratio * radius "
               "(time step too large for the impact speeds, or particles created overlapping)",
-           5: "NaN or infinite particle state"}
+           6: "NaN or infinite particle state"}
 
 
 class Simulation:
@@ -250,7 +251,9 @@ class Simulation:
             allp = np.vstack(pts)
             lo, hi = allp.min(axis=0) - cell, allp.max(axis=0) + cell
             if cfg.kill_z > -1e29:
-                lo[2] = max(lo[2], cfg.kill_z - cell)
+                # reach down to the kill plane: particles below the grid would all be binned
+                # into its lowest layer (the falling stream under an outlet overflowed it)
+                lo[2] = min(lo[2], cfg.kill_z - cell)
         dims = np.maximum(np.ceil((hi - lo) / cell).astype(int), 1)
         if np.prod(dims.astype(float)) > 5e7:
             raise InputError(f"domain: the cell grid {tuple(dims)} is too large; give domain_lo/domain_hi")
