@@ -38,6 +38,10 @@ def main():
     c = bed("cpu"); c.run(6000)
     print("cpu vs", a.device, "max |dx| [m]:", float(np.abs(c.positions() - s1.positions()).max()),
           "max |dv| [m/s]:", float(np.abs(c.velocities() - s1.velocities()).max()))
+    # a checkpoint written on this device (its slot layout) continued on the CPU (the other layout)
+    s8 = bed("cpu"); s8.load_state(st); s8.run(3000)
+    print("checkpoint from", a.device, "resumed on cpu, vs the cpu run max |dx| [m]:",
+          float(np.abs(s8.positions() - c.positions()).max()))
 
 
 if __name__ == "__main__":

@@ -1,8 +1,10 @@
 """Per-kernel GPU time of one DEM step on the dense bench packing (where the time goes).
 
     python bench/dem_profile.py --device cuda --sizes 40000 400000 --steps 200
+    python bench/dem_profile.py --device cuda --checkpoint runs/hopper-paper --steps 2000
 
-Runs the step loop uncaptured under Warp's CUDA-event timing (wp.timing_begin), so the
+``--checkpoint`` profiles a container run from its checkpoint instead (the state of a paper
+run mid-discharge: inclined walls, a falling stream, retired spheres). Runs the step loop uncaptured under Warp's CUDA-event timing (wp.timing_begin), so the
 per-kernel times exclude graph savings; the captured-graph step time is printed beside them.
 Prints a table per size; never a pass/fail test.
 """
@@ -22,9 +24,38 @@ from warptribo.dem.contact_law import ContactLaw  # noqa: E402
 from warptribo.dem.simulation import DemConfig, Particles, Simulation  # noqa: E402
 
 
-def _us_per_step(x, walls, device: str, steps: int, **config) -> tuple[Simulation, float]:
-    """A simulation of the bed, warmed up (compile, capture), and its wall time per step [us]."""
-    sim = Simulation(Particles(x=x, radius=R, density=RHO), walls, ContactLaw(), DemConfig(dt=5e-7, **config), device)
+def bed_factory(n_target: int, device: str):
+    x, walls = dense_bed(n_target)
+    return lambda **config: Simulation(Particles(x=x, radius=R, density=RHO), walls, ContactLaw(),
+                                       DemConfig(dt=5e-7, **config), device)
+
+
+def checkpoint_factory(run_dir: str, device: str):
+    """Simulations of a container scene in the state of its checkpoint (engine settings as
+    the scene sets them, apart from the variant under study)."""
+    import dataclasses
+    import json
+
+    import numpy as np
+
+    from warptribo.dem.silo_scene import Params, build_simulation
+    d = Path(run_dir)
+    p = Params(**json.loads((d / "checkpoint.json").read_text())["params"])
+    z = np.load(d / "checkpoint.npz")
+    state = {k[4:]: z[k] for k in z.files if k.startswith("sim_")}
+
+    def make(**config):
+        _, parts, base = build_simulation(p, device)
+        cfg = dataclasses.replace(base.config, **config)
+        sim = Simulation(parts, base.walls, base.law, cfg, device)
+        sim.load_state(state)
+        return sim
+    return make
+
+
+def _us_per_step(make, steps: int, **config) -> tuple[Simulation, float]:
+    """A simulation from ``make``, warmed up (compile, capture), and its wall time per step [us]."""
+    sim = make(**config)
     sim.run(201)
     sim.wp.synchronize_device(sim.device)
     t0 = time.perf_counter()
@@ -33,11 +64,11 @@ def _us_per_step(x, walls, device: str, steps: int, **config) -> tuple[Simulatio
     return sim, (time.perf_counter() - t0) / steps * 1e6
 
 
-def profile(n_target: int, device: str, steps: int, layout: str, forces: str) -> None:
-    x, walls = dense_bed(n_target)
-    sim, graph_us = _us_per_step(x, walls, device, steps, graph_chunk=100, layout=layout, forces=forces)
-    plain, plain_us = _us_per_step(x, walls, device, steps, use_graph=False, layout=layout, forces=forces)
+def profile(make, steps: int, layout: str, forces: str) -> None:
+    sim, graph_us = _us_per_step(make, steps, graph_chunk=100, layout=layout, forces=forces)
+    plain, plain_us = _us_per_step(make, steps, use_graph=False, layout=layout, forces=forces)
     wp = sim.wp
+    r0 = plain.rebuilds
     wp.timing_begin(cuda_filter=wp.TIMING_ALL)
     plain.run(steps)
     results = wp.timing_end()
@@ -47,7 +78,7 @@ def profile(n_target: int, device: str, steps: int, layout: str, forces: str) ->
         agg[r.name][1] += r.elapsed
     total = sum(v[1] for v in agg.values())
     print(f"\n## N = {sim.n}, layout {layout}, forces {forces}, {steps} steps, rebuilds in window: "
-          f"{plain.rebuilds}; captured graph {graph_us:.1f} us/step, plain launches {plain_us:.1f} us/step, "
+          f"{plain.rebuilds - r0}; captured graph {graph_us:.1f} us/step, plain launches {plain_us:.1f} us/step, "
           f"sum of GPU activity {1e3 * total / steps:.1f} us/step")
     print("| activity | calls | us per step | share |")
     print("|---|---:|---:|---:|")
@@ -65,15 +96,18 @@ def main():
     ap.add_argument("--device", default="cuda")
     ap.add_argument("--sizes", type=int, nargs="+", default=[40000, 400000])
     ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--checkpoint", default=None, help="profile this container run directory's checkpoint")
     ap.add_argument("--variants", nargs="+", default=["slot:fused", "slot:fused_walls", "slot:split", "particle:split"],
                     help="LAYOUT:FORCES pairs")
     args = ap.parse_args()
     from warptribo.warp_util import warp
     warp()
-    for n in args.sizes:
+    makers = ([checkpoint_factory(args.checkpoint, args.device)] if args.checkpoint
+              else [bed_factory(n, args.device) for n in args.sizes])
+    for make in makers:
         for v in args.variants:
             layout, forces = v.split(":")
-            profile(n, args.device, args.steps, layout, forces)
+            profile(make, args.steps, layout, forces)
 
 
 if __name__ == "__main__":

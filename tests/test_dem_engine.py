@@ -74,6 +74,36 @@ def test_checkpoint_resume_is_bit_identical(forces):
     assert np.array_equal(sim2.positions(), ref)
 
 
+@pytest.mark.parametrize("marker", [True, False])
+def test_checkpoint_resumes_in_the_other_slot_layout(marker):
+    """A CUDA checkpoint (slot-major slots) continued on the CPU (particle-major) and back: the
+    slot arrays are reordered, and the run is the one that never stopped. Checkpoints written
+    before the layout was recorded (``marker`` False) are recognised from their lists."""
+    for a, b in (("slot", "particle"), ("particle", "slot")):
+        sim = _bed(layout=a, forces="split")
+        sim.run(3001)
+        state = sim.state()
+        if not marker:
+            del state["slot_major"]
+        sim.run(2000)
+        ref = sim.positions(), sim.wall_force_sums()
+        sim2 = _bed(layout=b, forces="split")
+        sim2.load_state(state)
+        sim2.run(2000)
+        assert np.array_equal(sim2.positions(), ref[0])
+        for k in range(2):
+            assert np.array_equal(sim2.wall_force_sums()[k], ref[1][k])
+
+
+def test_a_damaged_checkpoint_is_refused():
+    sim = _bed()
+    sim.run(50)
+    state = sim.state()
+    state["nbr"] = state["nbr"][::-1].copy()          # lists no longer ascending in any layout
+    with pytest.raises(InputError, match="neighbour lists"):
+        _bed().load_state(state)
+
+
 def test_time_step_guard_errors_above_tn_over_10_and_warns_above_tn_over_50():
     p = Particles(x=[[0, 0, 0]], radius=R, density=RHO)
     t_n = hertz_collision_time(M / 2, 9e7, 1.0)

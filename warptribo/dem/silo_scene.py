@@ -6,7 +6,9 @@ runs to ``t_end_s``. Diagnostics every ``diag_every`` steps: kinetic energy, per
 normal and friction force sums, discharged mass; wall pressure strips at rest and in a
 window during the discharge; initial-height bands and a stagnant-zone measure for the
 flow pattern. Checkpoints every ``checkpoint_every_s`` of simulated time make a run
-resumable (``warptribo run SCENE --resume DIR``), bit-identical on the same device.
+resumable (``warptribo run SCENE --resume DIR``), bit-identical on the same device; a
+checkpoint written on a GPU also continues on the CPU and back (the engine reorders its slot
+arrays between the two memory layouts).
 """
 
 from __future__ import annotations
@@ -107,6 +109,15 @@ def initial_state(p: Params, c: Container) -> Particles:
     return Particles(x=x, radius=0.5 * d, density=p.density_kg_m3, v=v)
 
 
+def build_simulation(p: Params, device: str) -> tuple[Container, Particles, Simulation]:
+    """The container, the initial spheres and the engine of a run (before any step)."""
+    d = 1e-3 * p.diameter_mm
+    c = p.build_container()
+    parts = initial_state(p, c)
+    cfg = DemConfig(dt=p.dt_s, kill_z=-10 * d, impact_speed_max=p.impact_speed_max_m_s, max_overlap_ratio=0.2)
+    return c, parts, Simulation(parts, c.walls, p.law(), cfg, device)
+
+
 # --------------------------------------------------------------------------- run
 class _Run:
     """State of one container run that a checkpoint must carry besides the engine state."""
@@ -114,11 +125,7 @@ class _Run:
     def __init__(self, p: Params, ctx):
         self.p, self.ctx = p, ctx
         self.d = 1e-3 * p.diameter_mm
-        self.c = p.build_container()
-        self.parts = initial_state(p, self.c)
-        cfg = DemConfig(dt=p.dt_s, kill_z=-10 * self.d, impact_speed_max=p.impact_speed_max_m_s,
-                        max_overlap_ratio=0.2)
-        self.sim = Simulation(self.parts, self.c.walls, p.law(), cfg, ctx.device)
+        self.c, self.parts, self.sim = build_simulation(p, ctx.device)
         self.mass = self.sim.mass_host
         self.weight = float(self.mass.sum() * G)
         self.n_steps = int(round(p.t_end_s / p.dt_s))

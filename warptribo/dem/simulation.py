@@ -535,11 +535,42 @@ class Simulation:
     _STATE = ("x", "v", "w", "f", "t", "active", "retired_step", "x_ref", "step_ctr", "rebuild_ctr", "rebuild_flag", "err",
               "nbr", "nbr_count", "hist", "pp_fn", "wc", "wc_count", "whist", "cpoint", "cdist", "wf_n", "wf_t")
 
+    _NBR_SLOTS = ("nbr", "hist", "pp_fn")                            # max_neighbors slots per sphere
+    _WALL_SLOTS = ("wc", "whist", "cpoint", "cdist", "wf_n", "wf_t")  # max_wall_contacts slots per sphere
+
     def state(self) -> dict:
-        """Everything needed to continue bit-identically (host copies)."""
+        """Everything needed to continue bit-identically (host copies). Slot arrays are kept in
+        the device's layout (no reordering on every checkpoint); ``slot_major`` records which."""
         out = {k: getattr(self, k).numpy().copy() for k in self._STATE}
         out["started"] = np.array(self.started)
+        out["slot_major"] = np.array(self.slot_major)
         return out
+
+    def _slot_orders(self, state: dict) -> list[bool]:
+        """Layouts the checkpoint's slot arrays may be in. Checkpoints before ``slot_major`` was
+        recorded are tried in both, this simulation's first: only the right one reads each
+        sphere's first nbr_count slots as strictly increasing partner ids."""
+        if "slot_major" in state:
+            return [bool(state["slot_major"])]
+        return [self.slot_major, not self.slot_major]
+
+    def _reorder(self, a: np.ndarray, m: int, from_slot_major: bool) -> np.ndarray:
+        """A slot array from one layout into this simulation's (s * N + i vs i * m + s)."""
+        if from_slot_major == self.slot_major:
+            return a
+        tail = a.shape[1:]
+        shape = (m, self.n) if from_slot_major else (self.n, m)
+        return np.ascontiguousarray(np.swapaxes(a.reshape(shape + tail), 0, 1)).reshape((m * self.n,) + tail)
+
+    def _lists_consistent(self, nbr: np.ndarray, count: np.ndarray) -> bool:
+        m = self.config.max_neighbors
+        lists = nbr.reshape(self.n, m) if not self.slot_major else nbr.reshape(m, self.n).T
+        cnt = np.clip(count, 0, m)
+        first = np.arange(m)[None, :]
+        used = first < cnt[:, None]
+        ok_range = np.all((lists[used] >= 0) & (lists[used] < self.n))
+        rising = (first[:, 1:] < cnt[:, None]) & ~(lists[:, 1:] > lists[:, :-1])
+        return bool(ok_range and not rising.any())
 
     def load_state(self, state: dict) -> None:
         missing = [k for k in self._STATE if k not in state]
@@ -547,10 +578,24 @@ class Simulation:
             raise InputError(f"checkpoint: lacks {', '.join(missing)} (not a checkpoint of this warptribo); "
                              "start the run again")
         for k in self._STATE:
+            if np.asarray(state[k]).shape[0] != getattr(self, k).shape[0]:
+                raise InputError(f"checkpoint: array {k} has {np.asarray(state[k]).shape[0]} entries, "
+                                 f"the simulation {getattr(self, k).shape[0]}")
+        count = np.asarray(state["nbr_count"])
+        for order in self._slot_orders(state):
+            nbr = self._reorder(np.asarray(state["nbr"]), self.config.max_neighbors, order)
+            if self._lists_consistent(nbr, count):
+                break
+        else:
+            raise InputError("checkpoint: the neighbour lists are not readable in either slot layout "
+                             "(damaged checkpoint, or written with other max_neighbors)")
+        for k in self._STATE:
             arr = getattr(self, k)
             src = np.asarray(state[k])
-            if src.shape[0] != arr.shape[0]:
-                raise InputError(f"checkpoint: array {k} has {src.shape[0]} entries, the simulation {arr.shape[0]}")
+            if k in self._NBR_SLOTS:
+                src = self._reorder(src, self.config.max_neighbors, order)
+            elif k in self._WALL_SLOTS:
+                src = self._reorder(src, self.config.max_wall_contacts, order)
             arr.assign(self.wp.array(src, dtype=arr.dtype, device=self.device))
         self._build_mirrors()
         self.started = bool(state["started"])
