@@ -177,6 +177,24 @@ def test_error_codes_name_the_cause_not_its_consequence():
         sim.run(2)
 
 
+def test_background_drag_decays_velocities_exponentially_and_switches_off():
+    """A free sphere (no gravity) under the filling drag: v(t) = v0 exp(-t / tau) and the same
+    for the spin, exactly step by step; switched off, it keeps its velocity."""
+    p = Particles(x=[[0, 0, 0]], radius=R, density=RHO, v=[[0.3, 0, -0.1]], w=[[0, 5.0, 0]])
+    dt, tau = 1e-6, 2e-4
+    sim = Simulation(p, [], ContactLaw(), DemConfig(dt=dt, gravity=[0, 0, 0]), "cpu")
+    sim.set_background_damping(tau)
+    sim.run(400)                                   # 0.4 ms = 2 tau
+    np.testing.assert_allclose(sim.velocities()[0], [0.3 * math.exp(-2), 0, -0.1 * math.exp(-2)], rtol=1e-12)
+    np.testing.assert_allclose(sim.angular_velocities()[0], [0, 5.0 * math.exp(-2), 0], rtol=1e-12)
+    v = sim.velocities()
+    sim.set_background_damping(0.0)
+    sim.run(100)
+    assert np.array_equal(sim.velocities(), v)
+    with pytest.raises(InputError, match="tau"):
+        sim.set_background_damping(-1.0)
+
+
 def test_retired_particles_stay_in_output_and_cost_nothing():
     p = Particles(x=[[0, 0, 0.0], [0.1, 0, 0.0]], radius=R, density=RHO)
     sim = Simulation(p, [], ContactLaw(), DemConfig(dt=5e-6, kill_z=-0.01, impact_speed_max=0.5), "cpu")

@@ -65,6 +65,39 @@ def test_resume_from_checkpoint_is_bit_identical(tmp_path):
         assert np.array_equal(a["frames/pp_pairs"][...], b["frames/pp_pairs"][...])
 
 
+def test_resume_from_a_checkpoint_older_than_new_parameters(tmp_path):
+    """A checkpoint written before a parameter existed resumes when the parameter keeps its
+    default (here: the filling drag and the engine's drag factor, neither in old checkpoints)."""
+    out = tmp_path / "old"
+    run_scene("hopper", "ci", "cpu", out, {"stop_after_s": "1e-9"}, quiet=True)
+    meta = json.loads((out / "checkpoint.json").read_text())
+    for k in ("fill_damping_tau_s", "fill_damping_until_s"):
+        del meta["params"][k]
+    (out / "checkpoint.json").write_text(json.dumps(meta))
+    z = dict(np.load(out / "checkpoint.npz"))
+    del z["sim_damp"]
+    np.savez_compressed(out / "checkpoint.npz", **z)
+    with pytest.raises(InputError, match="fill_damping_tau_s, fill_damping_until_s"):   # changed: refused
+        run_scene("hopper", "ci", "cpu", out, {"fill_damping_tau_s": "0.01", "fill_damping_until_s": "0.3"},
+                  quiet=True, options={"resume": True})
+    s = run_scene("hopper", "ci", "cpu", out, {}, quiet=True, options={"resume": True})
+    ref = run_scene("hopper", "ci", "cpu", tmp_path / "ref", quiet=True)
+    assert s["complete"] and s["friction_share_at_rest"] == ref["friction_share_at_rest"]
+
+
+def test_filling_drag_is_released_before_the_rest_window(tmp_path):
+    """With the drag on, the at-rest numbers are still those of the bed alone: the drag must be
+    off before the rest window, and the force balance closes as without it."""
+    with pytest.raises(InputError, match="fill_damping_until_s"):
+        run_scene("hopper", "ci", "cpu", tmp_path / "x", {"fill_damping_tau_s": "0.01",
+                                                          "fill_damping_until_s": "0.44"}, quiet=True)
+    s = run_scene("hopper", "ci", "cpu", tmp_path / "d", {"fill_damping_tau_s": "0.02",
+                                                          "fill_damping_until_s": "0.3"}, quiet=True)
+    assert s["force_balance_closure_at_rest"] == pytest.approx(1.0, abs=0.01)
+    assert s["friction_share_at_rest"] == pytest.approx(s["friction_share_direct_at_rest"], abs=0.01)
+    assert s["discharged_mass_kg"] > 0                    # released: the bed flows out
+
+
 def test_resume_with_other_parameters_is_refused(tmp_path):
     out = tmp_path / "r"
     run_scene("hopper", "ci", "cpu", out, {"stop_after_s": "1e-9"}, quiet=True)

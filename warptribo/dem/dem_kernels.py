@@ -631,14 +631,17 @@ def integrate(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.ar
               active: wp.array(dtype=wp.int32), gravity: wp.vec3d, kick_dt: wp.float64, drift_dt: wp.float64,
               kill_z: wp.float64, x_ref: wp.array(dtype=wp.vec3d), half_skin: wp.float64,
               retired_step: wp.array(dtype=wp.int64), step: wp.array(dtype=wp.int64),
-              rebuild: wp.array(dtype=wp.int32), err: wp.array(dtype=wp.int32)):
+              rebuild: wp.array(dtype=wp.int32), damp: wp.array(dtype=wp.float64),
+              err: wp.array(dtype=wp.int32)):
     """Central differences: v(t+dt/2) = v(t-dt/2) + a(t) dt, x(t+dt) = x(t) + v(t+dt/2) dt
-    (the first call uses kick_dt = dt/2: v(dt/2) = v(0) + a(0) dt/2); same for rotation."""
+    (the first call uses kick_dt = dt/2: v(dt/2) = v(0) + a(0) dt/2); same for rotation.
+    ``damp[0]`` scales the new velocities: exp(-dt/tau) for a background drag -m v / tau
+    (a filling protocol), exactly 1 otherwise."""
     i = wp.tid()
     if active[i] == 0:
         return
-    vi = v[i] + (f[i] * inv_mass[i] + gravity) * kick_dt
-    wi = w[i] + t[i] * (inv_inertia[i] * kick_dt)
+    vi = (v[i] + (f[i] * inv_mass[i] + gravity) * kick_dt) * damp[0]
+    wi = (w[i] + t[i] * (inv_inertia[i] * kick_dt)) * damp[0]
     xi = x[i] + vi * drift_dt
     if not (wp.isfinite(xi) and wp.isfinite(vi) and wp.isfinite(wi)):
         wp.atomic_max(err, 0, ERR_NAN)

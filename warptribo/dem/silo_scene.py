@@ -5,7 +5,9 @@ outlet closed until ``t_open_s``, then the outlet wall is switched off and the d
 runs to ``t_end_s``. Diagnostics every ``diag_every`` steps: kinetic energy, per-wall
 normal and friction force sums, discharged mass; wall pressure strips at rest and in a
 window during the discharge; initial-height bands and a stagnant-zone measure for the
-flow pattern. Checkpoints every ``checkpoint_every_s`` of simulated time make a run
+flow pattern. An optional filling drag (``fill_damping_tau_s``, off in the published
+configuration) lets the bed arrive without the rebound that otherwise decides how much of its
+weight the wall friction holds; it is released before the at-rest window. Checkpoints every ``checkpoint_every_s`` of simulated time make a run
 resumable (``warptribo run SCENE --resume DIR``), bit-identical on the same device; a
 checkpoint written on a GPU also continues on the CPU and back (the engine reorders its slot
 arrays between the two memory layouts).
@@ -13,6 +15,7 @@ arrays between the two memory layouts).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -66,6 +69,10 @@ class Params(ContactParams):
                                           doc="discharged mass fraction at which stagnant zones are measured")
     stagnant_threshold: float = param(0.05, lo=0.0, hi=1.0,
                                       doc="stagnant share of the wall layer above which flow is funnel")
+    fill_damping_tau_s: float = param(0.0, lo=0.0, units="s",
+                                      doc="background drag -m v / tau while the bed settles (0: none, as published)")
+    fill_damping_until_s: float = param(0.0, lo=0.0, units="s",
+                                        doc="the drag is switched off here, before the at-rest window")
     frame_every_s: float = param(0.0, lo=0.0, units="s", doc="viewer frames interval (0: none)")
     checkpoint_every_s: float = param(0.0, lo=0.0, units="s", doc="checkpoint interval (0: none)")
     stop_after_s: float = param(0.0, lo=0.0, units="s wall clock",
@@ -78,6 +85,12 @@ class Params(ContactParams):
             raise InputError(f"t_end_s: {self.t_end_s} must be > t_open_s ({self.t_open_s})")
         if self.container != "hopper" and self.width_d <= self.outlet_d:
             raise InputError(f"outlet_d: {self.outlet_d} must be smaller than width_d ({self.width_d})")
+        if self.fill_damping_tau_s > 0:
+            # the at-rest numbers must be those of the bed alone, with the drag released
+            latest = self.t_open_s - self.rest_window_steps * self.dt_s
+            if not 0 < self.fill_damping_until_s <= latest:
+                raise InputError(f"fill_damping_until_s: {self.fill_damping_until_s} must be in (0, {latest:g}] s "
+                                 "(released before the rest window of rest_window_steps ahead of t_open_s)")
 
     def law(self) -> ContactLaw:
         return self.contact_law(self.mu_pp, self.mu_pw)
@@ -126,6 +139,10 @@ class _Run:
         self.p, self.ctx = p, ctx
         self.d = 1e-3 * p.diameter_mm
         self.c, self.parts, self.sim = build_simulation(p, ctx.device)
+        self.damp_off_step = 0
+        if p.fill_damping_tau_s > 0:       # a resumed run takes the drag factor from its checkpoint
+            self.sim.set_background_damping(p.fill_damping_tau_s)
+            self.damp_off_step = int(round(p.fill_damping_until_s / p.dt_s))
         self.mass = self.sim.mass_host
         self.weight = float(self.mass.sum() * G)
         self.n_steps = int(round(p.t_end_s / p.dt_s))
@@ -160,6 +177,8 @@ class _Run:
         cands = [self.n_steps, (s // p.diag_every + 1) * p.diag_every]
         if s < self.open_step:
             cands.append(self.open_step)
+        if s < self.damp_off_step:
+            cands.append(self.damp_off_step)
         for lo, hi in (self.rest_win, self.flow_win):
             if s < hi:
                 cands.append(lo if s < lo else s + p.pressure_sample_every)
@@ -171,6 +190,8 @@ class _Run:
 
     def at_stop(self, s: int) -> None:
         p, sim = self.p, self.sim
+        if s == self.damp_off_step and s > 0:
+            sim.set_background_damping(0.0)
         in_rest = self.rest_win[0] <= s < self.rest_win[1] and (s - self.rest_win[0]) % p.pressure_sample_every == 0
         in_flow = self.flow_win[0] <= s < self.flow_win[1] and (s - self.flow_win[0]) % p.pressure_sample_every == 0
         if in_rest or in_flow:
@@ -250,6 +271,11 @@ class _Run:
         # everything but the wall-clock budget of a piece must match the checkpoint
         now = {k: v for k, v in json.loads(json.dumps(as_dict(self.p))).items() if k != "stop_after_s"}
         saved = {k: v for k, v in meta["params"].items() if k != "stop_after_s"}
+        # parameters added since the checkpoint was written match if they keep their defaults
+        for f in dataclasses.fields(Params):
+            if f.name not in saved and f.name in now:
+                default = f.default_factory() if f.default is dataclasses.MISSING else f.default
+                saved[f.name] = json.loads(json.dumps(default))
         if now != saved:
             diff = sorted(k for k in set(now) | set(saved) if now.get(k) != saved.get(k))
             raise InputError(f"resume: parameters differ from the checkpoint's ({', '.join(diff)}); "

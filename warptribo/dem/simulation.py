@@ -142,6 +142,7 @@ class Simulation:
         self.rebuild_ctr = wp.zeros(1, dtype=wp.int64, device=dev)
         self.rebuild_flag = wp.ones(1, dtype=wp.int32, device=dev)
         self.err = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.damp = wp.ones(1, dtype=wp.float64, device=dev)       # background drag factor per step
         self.started = False
 
         # neighbour lists (A: current, B: scratch of a rebuild); slot (i, s) of a list with m
@@ -347,7 +348,7 @@ class Simulation:
         wp.launch(K.integrate, self.n, inputs=[
             self.x, self.v, self.w, self.f, self.t, self.inv_mass, self.inv_inertia, self.active,
             wp.vec3d(*cfg.gravity), kick_dt, cfg.dt, cfg.kill_z, self.x_ref, 0.5 * self.skin,
-            self.retired_step, self.step_ctr, self.rebuild_flag, self.err], device=self.device)
+            self.retired_step, self.step_ctr, self.rebuild_flag, self.damp, self.err], device=self.device)
         wp.launch(K.advance_step, 1, inputs=[self.step_ctr], device=self.device)
 
     def _one_step(self) -> None:
@@ -423,6 +424,16 @@ class Simulation:
         if rest >= 2 and self._launch_graph(rest):
             done += rest
         return done
+
+    def set_background_damping(self, tau: float) -> None:
+        """A drag -m v / tau (and -I omega / tau) on every sphere from the next step on, as a
+        factor exp(-dt / tau) on the velocities each step (the exact decay of the drag alone);
+        ``tau = 0`` switches it off (factor exactly 1). For filling protocols that let a bed
+        arrive without the rebound that sets its wall friction; not part of the contact law."""
+        if not (tau >= 0.0 and math.isfinite(tau)):
+            raise InputError(f"background damping tau: {tau} must be >= 0 s (0: off)")
+        factor = math.exp(-self.config.dt / tau) if tau > 0 else 1.0
+        self.damp.assign(self.wp.array([factor], dtype=self.wp.float64, device=self.device))
 
     def check(self) -> None:
         code = int(self.err.numpy()[0])
@@ -533,7 +544,9 @@ class Simulation:
     # Left out: pf/pti/ptj, per-step scratch (every slot read is written earlier in the same
     # step; ~90 MB at 40k spheres), and mirror/first_up, which load_state derives from nbr.
     _STATE = ("x", "v", "w", "f", "t", "active", "retired_step", "x_ref", "step_ctr", "rebuild_ctr", "rebuild_flag", "err",
-              "nbr", "nbr_count", "hist", "pp_fn", "wc", "wc_count", "whist", "cpoint", "cdist", "wf_n", "wf_t")
+              "nbr", "nbr_count", "hist", "pp_fn", "wc", "wc_count", "whist", "cpoint", "cdist", "wf_n", "wf_t",
+              "damp")
+    _OPTIONAL = {"damp": 1.0}      # absent from checkpoints written before it existed: off
 
     _NBR_SLOTS = ("nbr", "hist", "pp_fn")                            # max_neighbors slots per sphere
     _WALL_SLOTS = ("wc", "whist", "cpoint", "cdist", "wf_n", "wf_t")  # max_wall_contacts slots per sphere
@@ -573,6 +586,7 @@ class Simulation:
         return bool(ok_range and not rising.any())
 
     def load_state(self, state: dict) -> None:
+        state = {**{k: np.array([v]) for k, v in self._OPTIONAL.items()}, **state}
         missing = [k for k in self._STATE if k not in state]
         if missing:
             raise InputError(f"checkpoint: lacks {', '.join(missing)} (not a checkpoint of this warptribo); "
