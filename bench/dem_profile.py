@@ -4,9 +4,10 @@
     python bench/dem_profile.py --device cuda --checkpoint runs/hopper-paper --steps 2000
 
 ``--checkpoint`` profiles a container run from its checkpoint instead (the state of a paper
-run mid-discharge: inclined walls, a falling stream, retired spheres). Runs the step loop uncaptured under Warp's CUDA-event timing (wp.timing_begin), so the
-per-kernel times exclude graph savings; the captured-graph step time is printed beside them.
-Prints a table per size; never a pass/fail test.
+run mid-discharge: inclined walls, a falling stream, retired spheres). Runs the step loop
+uncaptured under Warp's CUDA-event timing (wp.timing_begin), so the per-kernel times
+exclude graph savings; the captured-graph step time is printed beside them. Prints a table
+per size; never a pass/fail test.
 """
 
 from __future__ import annotations
@@ -38,16 +39,15 @@ def checkpoint_factory(run_dir: str, device: str):
 
     import numpy as np
 
-    from warptribo.dem.silo_scene import Params, build_simulation
+    from warptribo.dem.silo_scene import Params, engine_setup
     d = Path(run_dir)
     p = Params(**json.loads((d / "checkpoint.json").read_text())["params"])
     z = np.load(d / "checkpoint.npz")
     state = {k[4:]: z[k] for k in z.files if k.startswith("sim_")}
+    container, parts, law, base = engine_setup(p)
 
     def make(**config):
-        _, parts, base = build_simulation(p, device)
-        cfg = dataclasses.replace(base.config, **config)
-        sim = Simulation(parts, base.walls, base.law, cfg, device)
+        sim = Simulation(parts, container.walls, law, dataclasses.replace(base, **config), device)
         sim.load_state(state)
         return sim
     return make

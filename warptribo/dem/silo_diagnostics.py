@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .containers import Container, strip_area
+from .walls import closest_points
 
 
 def force_balance(sn: np.ndarray, st: np.ndarray, container: Container, weight: float) -> dict:
@@ -108,7 +109,6 @@ def stagnant_fraction(x_open: np.ndarray, x_now: np.ndarray, still_inside: np.nd
 def wall_layer(walls, skip: str, x: np.ndarray, d: float) -> np.ndarray:
     """Particles whose centre lies within one diameter of a container wall (the wall named
     ``skip``, the outlet, excluded): the material whose motion decides mass vs funnel flow."""
-    from .walls import closest_points
     near = np.zeros(len(x), bool)
     for w in walls:
         if w.name != skip:

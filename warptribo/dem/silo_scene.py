@@ -7,7 +7,8 @@ normal and friction force sums, discharged mass; wall pressure strips at rest an
 window during the discharge; initial-height bands and a stagnant-zone measure for the
 flow pattern. An optional filling drag (``fill_damping_tau_s``, off in the published
 configuration) lets the bed arrive without the rebound that otherwise decides how much of its
-weight the wall friction holds; it is released before the at-rest window. Checkpoints every ``checkpoint_every_s`` of simulated time make a run
+weight the wall friction holds; it is released before the at-rest window. Checkpoints every
+``checkpoint_every_s`` of simulated time make a run
 resumable (``warptribo run SCENE --resume DIR``), bit-identical on the same device; a
 checkpoint written on a GPU also continues on the CPU and back (the engine reorders its slot
 arrays between the two memory layouts).
@@ -122,13 +123,18 @@ def initial_state(p: Params, c: Container) -> Particles:
     return Particles(x=x, radius=0.5 * d, density=p.density_kg_m3, v=v)
 
 
-def build_simulation(p: Params, device: str) -> tuple[Container, Particles, Simulation]:
-    """The container, the initial spheres and the engine of a run (before any step)."""
+def engine_setup(p: Params) -> tuple[Container, Particles, ContactLaw, DemConfig]:
+    """The container, the initial spheres, the contact law and the engine settings of a run."""
     d = 1e-3 * p.diameter_mm
     c = p.build_container()
-    parts = initial_state(p, c)
     cfg = DemConfig(dt=p.dt_s, kill_z=-10 * d, impact_speed_max=p.impact_speed_max_m_s, max_overlap_ratio=0.2)
-    return c, parts, Simulation(parts, c.walls, p.law(), cfg, device)
+    return c, initial_state(p, c), p.law(), cfg
+
+
+def build_simulation(p: Params, device: str) -> tuple[Container, Particles, Simulation]:
+    """The container, the initial spheres and the engine of a run (before any step)."""
+    c, parts, law, cfg = engine_setup(p)
+    return c, parts, Simulation(parts, c.walls, law, cfg, device)
 
 
 # --------------------------------------------------------------------------- run

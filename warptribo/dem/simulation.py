@@ -507,13 +507,17 @@ class Simulation:
         return {"particle": particle[order].astype(np.intp), "wall": wall[order], "point": point[order],
                 "normal_force": fn[order], "friction_force": ft[order]}
 
-    def _slots(self, arr, m: int) -> np.ndarray:
-        """A slot array as (N, m[, 3]) on the host, whatever the device layout."""
-        a = arr.numpy()
+    def _by_particle(self, a: np.ndarray, m: int, slot_major: bool) -> np.ndarray:
+        """A flat host slot array (index s * N + i if ``slot_major``, else i * m + s) as an
+        (N, m[, 3]) view."""
         tail = a.shape[1:]
-        if self.slot_major:
+        if slot_major:
             return np.swapaxes(a.reshape((m, self.n) + tail), 0, 1)
         return a.reshape((self.n, m) + tail)
+
+    def _slots(self, arr, m: int) -> np.ndarray:
+        """A slot array as (N, m[, 3]) on the host, whatever the device layout."""
+        return self._by_particle(arr.numpy(), m, self.slot_major)
 
     def wall_force_sums(self) -> tuple[np.ndarray, np.ndarray]:
         """Per wall: (normal force sum, friction force sum), vectors [N], force ON the wall."""
@@ -568,16 +572,16 @@ class Simulation:
         return [self.slot_major, not self.slot_major]
 
     def _reorder(self, a: np.ndarray, m: int, from_slot_major: bool) -> np.ndarray:
-        """A slot array from one layout into this simulation's (s * N + i vs i * m + s)."""
+        """A flat slot array from one layout into this simulation's."""
         if from_slot_major == self.slot_major:
             return a
-        tail = a.shape[1:]
-        shape = (m, self.n) if from_slot_major else (self.n, m)
-        return np.ascontiguousarray(np.swapaxes(a.reshape(shape + tail), 0, 1)).reshape((m * self.n,) + tail)
+        by_particle = self._by_particle(a, m, from_slot_major)
+        out = np.swapaxes(by_particle, 0, 1) if self.slot_major else by_particle
+        return np.ascontiguousarray(out).reshape(a.shape)
 
     def _lists_consistent(self, nbr: np.ndarray, count: np.ndarray) -> bool:
         m = self.config.max_neighbors
-        lists = nbr.reshape(self.n, m) if not self.slot_major else nbr.reshape(m, self.n).T
+        lists = self._by_particle(nbr, m, self.slot_major)
         cnt = np.clip(count, 0, m)
         first = np.arange(m)[None, :]
         used = first < cnt[:, None]
@@ -606,7 +610,9 @@ class Simulation:
         for k in self._STATE:
             arr = getattr(self, k)
             src = np.asarray(state[k])
-            if k in self._NBR_SLOTS:
+            if k == "nbr":
+                src = nbr                              # reordered above
+            elif k in self._NBR_SLOTS:
                 src = self._reorder(src, self.config.max_neighbors, order)
             elif k in self._WALL_SLOTS:
                 src = self._reorder(src, self.config.max_wall_contacts, order)
