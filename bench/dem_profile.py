@@ -32,8 +32,9 @@ def bed_factory(n_target: int, device: str):
 
 
 def checkpoint_factory(run_dir: str, device: str):
-    """Simulations of a container scene in the state of its checkpoint (engine settings as
-    the scene sets them, apart from the variant under study)."""
+    """(make, params): ``make(**config)`` builds a simulation of a container scene in the
+    state of its checkpoint (engine settings as the scene sets them, apart from the variant
+    under study); ``params`` are the run's scene parameters."""
     import dataclasses
     import json
 
@@ -50,7 +51,60 @@ def checkpoint_factory(run_dir: str, device: str):
         sim = Simulation(parts, container.walls, law, dataclasses.replace(base, **config), device)
         sim.load_state(state)
         return sim
-    return make
+    return make, p
+
+
+def scene_overhead(make, p, chunks: int = 10) -> None:
+    """What a container run's own bookkeeping adds to the engine's step time: the loop of
+    ``diag_every`` steps + one diagnostics row (positions, kinetic energy, packed wall
+    contacts: each read-out waits for the device) against the same steps in one go, and the
+    cost of one pressure sample and one checkpoint (state read-out + compressed write)."""
+    import io
+
+    import numpy as np
+    sim = make()
+    k = p.diag_every
+    sim.run(k)
+    sync = lambda: sim.wp.synchronize_device(sim.device)  # noqa: E731
+
+    def loop(with_diag: bool) -> float:
+        sync()
+        t0 = time.perf_counter()
+        for _ in range(chunks):
+            sim.run(k)
+            if with_diag:
+                sim.positions(), sim.kinetic_energy(), sim.wall_contacts(), sim.active_mask()
+        sync()
+        return (time.perf_counter() - t0) / (chunks * k) * 1e6
+
+    def once(fn, n: int = 5) -> float:
+        fn()
+        sync()
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        sync()
+        return (time.perf_counter() - t0) / n * 1e3
+
+    plain, with_diag = loop(False), loop(True)
+
+    def checkpoint():
+        np.savez_compressed(io.BytesIO(), **sim.state())
+    n_steps = round(p.t_end_s / p.dt_s)
+    n_ckpt = round(p.t_end_s / p.checkpoint_every_s) if p.checkpoint_every_s > 0 else 0
+    n_samples = (p.rest_window_steps + p.pressure_window_steps) // p.pressure_sample_every
+    costs = {"positions": once(sim.positions), "kinetic_energy": once(sim.kinetic_energy),
+             "wall_contacts (one pressure sample)": once(sim.wall_contacts),
+             "checkpoint (state + compressed write)": once(checkpoint, 2)}
+    print(f"\n## scene bookkeeping, N = {sim.n}: {k} steps per diagnostics row; engine alone {plain:.1f} us/step, "
+          f"with a row every {k} steps {with_diag:.1f} us/step")
+    print("| read-out | ms per call | calls per run | us per step of the run |")
+    print("|---|---:|---:|---:|")
+    calls = {"positions": n_steps // k, "kinetic_energy": n_steps // k,
+             "wall_contacts (one pressure sample)": n_steps // k + n_samples,
+             "checkpoint (state + compressed write)": n_ckpt}
+    for name, ms in costs.items():
+        print(f"| {name} | {ms:.2f} | {calls[name]} | {1e3 * ms * calls[name] / n_steps:.2f} |")
 
 
 def _us_per_step(make, steps: int, **config) -> tuple[Simulation, float]:
@@ -102,8 +156,12 @@ def main():
     args = ap.parse_args()
     from warptribo.warp_util import warp
     warp()
-    makers = ([checkpoint_factory(args.checkpoint, args.device)] if args.checkpoint
-              else [bed_factory(n, args.device) for n in args.sizes])
+    if args.checkpoint:
+        make, p = checkpoint_factory(args.checkpoint, args.device)
+        scene_overhead(make, p)
+        makers = [make]
+    else:
+        makers = [bed_factory(n, args.device) for n in args.sizes]
     for make in makers:
         for v in args.variants:
             layout, forces = v.split(":")

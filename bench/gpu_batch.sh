@@ -3,9 +3,11 @@
 # process, so the GPU fills the gaps one run leaves while its host does bookkeeping):
 #   bash bench/gpu_batch.sh STOP "silo_hopper" "flat_silo" "hopper dt2.5e-7 dt_s=2.5e-7 t_end_s=2.5"
 # Each job is "SCENE [TAG [KEY=VALUE ...]]" as for gpu_paper.sh; all stop after about STOP seconds of
-# wall time (at their next checkpoint). Afterwards each run's summary, figures, log and its resume
+# wall time (at their next diagnostics row or checkpoint). Afterwards each run's summary, figures, log and its resume
 # files (checkpoint + results.h5) are packed into $OUT/NAME.tgz.NN (15 MB pieces, the transfer limit):
 # `cat NAME.tgz.* | tar xz -C runs/DIR` restores a run directory that --resume can continue.
+# PACK=0 packs only the summary and the log (a piece to be continued on the same warm machine:
+# three unfinished 40k-sphere runs would not fit into one call's 64 MB of returned files).
 set -u
 stop=$1; shift
 OUT=${OUT:-/tmp/out}; mkdir -p "$OUT"
@@ -26,6 +28,7 @@ for i in "${!names[@]}"; do
   tail -n 5 "$work/$name/run.log"
   keep="checkpoint.json checkpoint.npz results.h5 summary.json"   # a finished run needs no resume files
   grep -q '"complete": true' "$dir/summary.json" 2>/dev/null && keep=summary.json
+  [ "${PACK:-1}" = 0 ] && keep=summary.json
   files=(); for f in $keep; do
     [ -f "$dir/$f" ] && files+=("$f"); done
   cp "$work/$name/run.log" "$dir/"

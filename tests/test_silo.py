@@ -49,14 +49,21 @@ def test_ci_run_writes_series_frames_and_plots(ci_run):
 
 
 def test_resume_from_checkpoint_is_bit_identical(tmp_path):
+    # a diagnostics row every 3,000 steps, checkpoints every 4,000: the pieces end at both
+    # (three of them inside the at-rest pressure window, steps 28,000-36,000)
+    rows = {"diag_every": "3000"}
     full = tmp_path / "full"
-    run_scene("hopper", "ci", "cpu", full, quiet=True)
+    run_scene("hopper", "ci", "cpu", full, rows, quiet=True)
     part = tmp_path / "part"
-    s1 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True)
-    assert s1["complete"] is False and s1["steps_done"] < s1["steps"]
-    s2 = run_scene("hopper", "ci", "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
+    cut = {**rows, "stop_after_s": "1e-9"}
+    s1 = run_scene("hopper", "ci", "cpu", part, cut, quiet=True)
+    assert s1["complete"] is False and s1["steps_done"] == 3000
+    s2 = run_scene("hopper", "ci", "cpu", part, cut, quiet=True, options={"resume": True})
+    ends = [s1["steps_done"], s2["steps_done"]]
     while not s2["complete"]:          # cut into many pieces; the preset is taken from the folder
-        s2 = run_scene("hopper", None, "cpu", part, {"stop_after_s": "1e-9"}, quiet=True, options={"resume": True})
+        s2 = run_scene("hopper", None, "cpu", part, cut, quiet=True, options={"resume": True})
+        ends.append(s2.get("steps_done"))
+    assert ends[:4] == [3000, 4000, 6000, 8000]
     assert s2["preset"] == "ci"
     assert s2["resumed"] is True
     with h5py.File(full / "results.h5") as a, h5py.File(part / "results.h5") as b:

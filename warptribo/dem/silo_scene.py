@@ -77,7 +77,7 @@ class Params(ContactParams):
     frame_every_s: float = param(0.0, lo=0.0, units="s", doc="viewer frames interval (0: none)")
     checkpoint_every_s: float = param(0.0, lo=0.0, units="s", doc="checkpoint interval (0: none)")
     stop_after_s: float = param(0.0, lo=0.0, units="s wall clock",
-                                doc="checkpoint and stop after this wall time (0: run to the end)")
+                                doc="checkpoint and stop at the first checkpoint or diagnostics row after this wall time (0: run to the end)")
     note: str = param("", doc="what this preset softens or shortens, copied to the summary")
 
     def __post_init__(self):
@@ -322,11 +322,18 @@ def run(p: Params, ctx) -> dict:
         sim.run(nxt - s)
         s = nxt
         r.at_stop(s)
-        if r.ckpt_every and s % r.ckpt_every == 0 and s < r.n_steps:
+        saved = bool(r.ckpt_every) and s % r.ckpt_every == 0 and s < r.n_steps
+        if saved:
             r.save(ckpt)
-            if p.stop_after_s and time.perf_counter() - t_wall > p.stop_after_s:
-                stopped_early = True
-                break
+        # out of wall time: stop at the next checkpoint or diagnostics row, whichever comes
+        # first (a row is every diag_every steps, so a piece ends within a second or so of its
+        # budget on a GPU instead of up to a checkpoint interval late)
+        if (p.stop_after_s and s < r.n_steps and (saved or s % p.diag_every == 0)
+                and time.perf_counter() - t_wall > p.stop_after_s):
+            if not saved:
+                r.save(ckpt)
+            stopped_early = True
+            break
         prog.update(s, f"t={s * p.dt_s:.3f}s")
     prog.close()
     if stopped_early:
