@@ -110,7 +110,11 @@ def scene_overhead(make, p, chunks: int = 10) -> None:
 def _us_per_step(make, steps: int, **config) -> tuple[Simulation, float]:
     """A simulation from ``make``, warmed up (compile, capture), and its wall time per step [us]."""
     sim = make(**config)
+    # warm-up: compile, and capture the 100-step graphs from both spring buffers of the fused
+    # path (201 steps end on the other buffer; without the second call, the timed steps would
+    # include a capture)
     sim.run(201)
+    sim.run(100)
     sim.wp.synchronize_device(sim.device)
     t0 = time.perf_counter()
     sim.run(steps)

@@ -205,6 +205,27 @@ def test_retired_particles_stay_in_output_and_cost_nothing():
     assert np.all(sim.velocities() == 0)
 
 
+def test_kinetic_energy_counts_active_spheres_with_their_own_mass_and_inertia():
+    """E_t = sum m |v|^2 / 2, E_r = sum J |w|^2 / 2 with J = (2/5) m r^2 (x inertia_factor),
+    retired spheres left out: closed form at the start, then against the host-side sum."""
+    r = np.array([R, 2 * R])
+    v0 = np.array([[0.3, 0.0, -2.0], [0.1, -0.2, 0.0]])
+    w0 = np.array([[10.0, 0.0, 5.0], [0.0, -30.0, 0.0]])
+    p = Particles(x=[[0, 0, 0.0], [0.1, 0, 0.0]], radius=r, density=RHO, v=v0, w=w0, inertia_factor=[1.0, 3.0])
+    sim = Simulation(p, [], ContactLaw(), DemConfig(dt=2e-6, kill_z=-0.01, impact_speed_max=2.5), "cpu")
+    m = sphere_mass(r, RHO)
+    j = 0.4 * m * r ** 2 * np.array([1.0, 3.0])
+    et, er = sim.kinetic_energy()
+    assert et == pytest.approx(0.5 * np.sum(m * np.sum(v0 ** 2, axis=1)), rel=1e-14)
+    assert er == pytest.approx(0.5 * np.sum(j * np.sum(w0 ** 2, axis=1)), rel=1e-14)
+    sim.run(5000)                                        # the first sphere falls 2 cm: retired
+    assert sim.active_mask().tolist() == [False, True]
+    v, w = sim.velocities()[1], sim.angular_velocities()[1]
+    et, er = sim.kinetic_energy()
+    assert et == pytest.approx(0.5 * m[1] * v @ v, rel=1e-14) and et > 0.5 * m[1] * 0.05
+    assert er == pytest.approx(0.5 * j[1] * w @ w, rel=1e-14)
+
+
 def test_deep_packing_settles_with_the_weight_on_bottom_and_walls():
     """A 30-layer column in a narrow box comes to rest (softened contacts so that it settles
     within 0.8 s): bottom normal force + wall friction = weight within 1 %."""

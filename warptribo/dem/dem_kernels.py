@@ -660,6 +660,22 @@ def integrate(x: wp.array(dtype=wp.vec3d), v: wp.array(dtype=wp.vec3d), w: wp.ar
 
 
 @wp.kernel
+def kinetic_energy_terms(v: wp.array(dtype=wp.vec3d), w: wp.array(dtype=wp.vec3d),
+                         mass: wp.array(dtype=wp.float64), inertia: wp.array(dtype=wp.float64),
+                         active: wp.array(dtype=wp.int32),
+                         mv2: wp.array(dtype=wp.float64), jw2: wp.array(dtype=wp.float64)):
+    """Per particle m |v|^2 and J |w|^2 (0 for retired ones); the host halves and sums them
+    (copying two scalars per particle instead of v, w and the active flags)."""
+    i = wp.tid()
+    if active[i] == 0:
+        mv2[i] = wp.float64(0.0)
+        jw2[i] = wp.float64(0.0)
+        return
+    mv2[i] = mass[i] * wp.dot(v[i], v[i])
+    jw2[i] = inertia[i] * wp.dot(w[i], w[i])
+
+
+@wp.kernel
 def advance_step(step: wp.array(dtype=wp.int64)):
     step[0] = step[0] + wp.int64(1)
 

@@ -187,6 +187,7 @@ class Simulation:
         self._setup_grid(particles)
         self._graphs: dict = {}
         self._pack = None                # device buffers of _packed_wall_contacts, made on first use
+        self._ke = None                  # device buffers of kinetic_energy, made on first use
 
     # ------------------------------------------------------------------ set-up
     def _check_time_step(self, p: Particles) -> None:
@@ -455,12 +456,18 @@ class Simulation:
         return self.active.numpy().astype(bool)   # astype copies
 
     def kinetic_energy(self) -> tuple[float, float]:
-        """(translational, rotational) kinetic energy of active particles [J], from v(t - dt/2)."""
-        a = self.active_mask()
-        v, w = self.velocities()[a], self.angular_velocities()[a]
-        et = 0.5 * float(np.sum(self.mass_host[a] * np.einsum("ij,ij->i", v, v)))
-        er = 0.5 * float(np.sum(self.inertia_host[a] * np.einsum("ij,ij->i", w, w)))
-        return et, er
+        """(translational, rotational) kinetic energy of active particles [J], from v(t - dt/2):
+        E = sum_i m_i |v_i|^2 / 2 and sum_i J_i |w_i|^2 / 2, the terms formed on the device
+        (a diagnostics row of a 40k-sphere GPU run used to spend ~3 ms copying v, w, active)."""
+        wp = self.wp
+        if self._ke is None:
+            f64 = wp.float64
+            self._ke = [wp.array(self.mass_host, dtype=f64, device=self.device),
+                        wp.array(self.inertia_host, dtype=f64, device=self.device),
+                        wp.zeros(self.n, dtype=f64, device=self.device), wp.zeros(self.n, dtype=f64, device=self.device)]
+        wp.launch(self.K.kinetic_energy_terms, self.n, inputs=[self.v, self.w, *self._ke[:2], self.active, *self._ke[2:]],
+                  device=self.device)
+        return 0.5 * float(np.sum(self._ke[2].numpy())), 0.5 * float(np.sum(self._ke[3].numpy()))
 
     def wall_contacts(self, packed: bool | None = None) -> dict:
         """Active particle–wall contacts of the last force evaluation: particle, wall,
