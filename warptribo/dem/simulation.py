@@ -460,14 +460,14 @@ class Simulation:
         E = sum_i m_i |v_i|^2 / 2 and sum_i J_i |w_i|^2 / 2, the terms formed on the device
         (a diagnostics row of a 40k-sphere GPU run used to spend ~3 ms copying v, w, active)."""
         wp = self.wp
-        if self._ke is None:
-            f64 = wp.float64
-            self._ke = [wp.array(self.mass_host, dtype=f64, device=self.device),
-                        wp.array(self.inertia_host, dtype=f64, device=self.device),
-                        wp.zeros(self.n, dtype=f64, device=self.device), wp.zeros(self.n, dtype=f64, device=self.device)]
-        wp.launch(self.K.kinetic_energy_terms, self.n, inputs=[self.v, self.w, *self._ke[:2], self.active, *self._ke[2:]],
+        if self._ke is None:        # mass, inertia, and the per-particle terms m|v|^2, J|w|^2
+            zeros = np.zeros(self.n)
+            self._ke = tuple(wp.array(a, dtype=wp.float64, device=self.device)
+                             for a in (self.mass_host, self.inertia_host, zeros, zeros))
+        mass, inertia, mv2, jw2 = self._ke
+        wp.launch(self.K.kinetic_energy_terms, self.n, inputs=[self.v, self.w, mass, inertia, self.active, mv2, jw2],
                   device=self.device)
-        return 0.5 * float(np.sum(self._ke[2].numpy())), 0.5 * float(np.sum(self._ke[3].numpy()))
+        return 0.5 * float(np.sum(mv2.numpy())), 0.5 * float(np.sum(jw2.numpy()))
 
     def wall_contacts(self, packed: bool | None = None) -> dict:
         """Active particle–wall contacts of the last force evaluation: particle, wall,
