@@ -103,6 +103,20 @@ def test_filling_drag_is_released_before_the_rest_window(tmp_path):
     assert s["force_balance_closure_at_rest"] == pytest.approx(1.0, abs=0.01)
     assert s["friction_share_at_rest"] == pytest.approx(s["friction_share_direct_at_rest"], abs=0.01)
     assert s["discharged_mass_kg"] > 0                    # released: the bed flows out
+    assert s["physics"][-1] == "filling drag -m v / tau, tau = 0.02 s, released at t = 0.3 s"
+
+
+def test_flow_pattern_is_unknown_when_the_run_ends_before_the_bed_has_moved(tmp_path):
+    """A run that stops just after opening (here 0.002 s, nothing out yet) must not call the
+    bed 'funnel' because it has hardly moved; the measure and its time are still reported."""
+    s = run_scene("hopper", "ci", "cpu", tmp_path / "u", {"t_end_s": "0.452", "frame_every_s": "0",
+                                                          "pressure_window_center_s": "0.451",
+                                                          "pressure_window_steps": "100"}, quiet=True)
+    assert s["stagnant_measured_at"][1] < 0.05
+    assert s["flow_pattern"] == "unknown"
+    assert "filling drag" not in " ".join(s["physics"])
+    with pytest.raises(InputError, match="stagnant_min_fraction"):
+        run_scene("hopper", "ci", "cpu", tmp_path / "x", {"stagnant_min_fraction": "0.3"}, quiet=True)
 
 
 def test_resume_with_other_parameters_is_refused(tmp_path):

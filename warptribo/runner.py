@@ -104,6 +104,8 @@ def run_scene(name: str, preset: str | None = None, device: str = "cpu", out_dir
         writer.close()
         raise SimulationError(f"{scene.name} crashed: {type(exc).__name__}: {exc} "
                               f"(partial results kept in {out_dir})") from exc
+    # a scene may switch on physics beyond its scene file's list (an option of the run)
+    head["physics"] += list(results.pop("physics_added", ()))
     summary = jsonable({**head, "status": "ok", "wall_time_s": time.perf_counter() - t0, **results})
     writer.summary(summary)
     writer.close()

@@ -70,6 +70,9 @@ class Params(ContactParams):
                                           doc="discharged mass fraction at which stagnant zones are measured")
     stagnant_threshold: float = param(0.05, lo=0.0, hi=1.0,
                                       doc="stagnant share of the wall layer above which flow is funnel")
+    stagnant_min_fraction: float = param(0.05, lo=0.0, hi=1.0,
+                                         doc="least discharged mass fraction for a flow-pattern verdict "
+                                             "(a run that ends earlier says 'unknown')")
     fill_damping_tau_s: float = param(0.0, lo=0.0, units="s",
                                       doc="background drag -m v / tau while the bed settles (0: none, as published)")
     fill_damping_until_s: float = param(0.0, lo=0.0, units="s",
@@ -86,6 +89,9 @@ class Params(ContactParams):
             raise InputError(f"t_end_s: {self.t_end_s} must be > t_open_s ({self.t_open_s})")
         if self.container != "hopper" and self.width_d <= self.outlet_d:
             raise InputError(f"outlet_d: {self.outlet_d} must be smaller than width_d ({self.width_d})")
+        if self.stagnant_min_fraction > self.stagnant_eval_fraction:
+            raise InputError(f"stagnant_min_fraction: {self.stagnant_min_fraction} must be <= "
+                             f"stagnant_eval_fraction ({self.stagnant_eval_fraction})")
         if self.fill_damping_tau_s > 0:
             # the at-rest numbers must be those of the bed alone, with the drag released
             latest = self.t_open_s - self.rest_window_steps * self.dt_s
@@ -343,6 +349,15 @@ def run(p: Params, ctx) -> dict:
     return _finish(r, resumed)
 
 
+def _flow_pattern(stagnant_wall: float, measured_at, p: Params) -> str:
+    """'funnel' when more of the wall layer than ``stagnant_threshold`` stayed put, else 'mass';
+    'unknown' when the run ended before ``stagnant_min_fraction`` of the mass had left (a bed
+    that has hardly moved looks stagnant everywhere, so no verdict can be read from it)."""
+    if not np.isfinite(stagnant_wall) or measured_at is None or measured_at[1] < p.stagnant_min_fraction:
+        return "unknown"
+    return "funnel" if stagnant_wall > p.stagnant_threshold else "mass"
+
+
 def _finish(r: _Run, resumed: bool) -> dict:
     p, c, ctx = r.p, r.c, r.ctx
     data = r.series.read()
@@ -392,13 +407,15 @@ def _finish(r: _Run, resumed: bool) -> dict:
         "stagnant_fraction": stagnant,            # whole bed, moved < 0.5 d
         "stagnant_wall_fraction": stagnant_wall,  # wall layer, moved < 0.1 x the bed's median: decides the pattern
         "stagnant_measured_at": r.stagnant_at,
-        "flow_pattern": (("funnel" if stagnant_wall > p.stagnant_threshold else "mass")
-                         if np.isfinite(stagnant_wall) else "unknown"),
+        "flow_pattern": _flow_pattern(stagnant_wall, r.stagnant_at, p),
         "resumed": resumed,
         "complete": True,
         "preset_note": p.note,
         "neighbour_rebuilds": r.sim.rebuilds,
     }
+    if p.fill_damping_tau_s > 0:       # the summary names the physics a run switched on
+        out["physics_added"] = [f"filling drag -m v / tau, tau = {p.fill_damping_tau_s:g} s, "
+                                f"released at t = {p.fill_damping_until_s:g} s"]
     if c.kind == "flat_silo":
         rho_b = _bulk_density(r)
         band = [beverloo_square(rho_b, G, c.outlet_width, r.d, 0.55, 2.9),
