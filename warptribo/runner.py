@@ -1,8 +1,9 @@
 """Run a scene: parameters -> model -> results folder.
 
 A scene's runner module provides a frozen dataclass ``Params`` and a function
-``run(params, ctx) -> dict`` returning the scene's named results (flat JSON). The
-runner writes series/arrays/plots through ``ctx.writer``; this module adds the
+``run(params, ctx) -> dict`` returning the scene's named results (flat JSON; an
+optional ``physics_added`` list names physics the run switched on beyond the scene
+file's ``physics``, and is merged into it). The runner writes series/arrays/plots through ``ctx.writer``; this module adds the
 common summary fields and turns failures into a kept, marked results folder.
 """
 
