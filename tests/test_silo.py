@@ -104,6 +104,10 @@ def test_filling_drag_is_released_before_the_rest_window(tmp_path):
     assert s["friction_share_at_rest"] == pytest.approx(s["friction_share_direct_at_rest"], abs=0.01)
     assert s["discharged_mass_kg"] > 0                    # released: the bed flows out
     assert s["physics"][-1] == "filling drag -m v / tau, tau = 0.02 s, released at t = 0.3 s"
+    piece = run_scene("hopper", "ci", "cpu", tmp_path / "p", {"fill_damping_tau_s": "0.02",
+                                                              "fill_damping_until_s": "0.3",
+                                                              "stop_after_s": "1e-9"}, quiet=True)
+    assert piece["complete"] is False and piece["physics"] == s["physics"]   # a piece's summary too
 
 
 def test_flow_pattern_is_unknown_when_the_run_ends_before_the_bed_has_moved(tmp_path):

@@ -3,8 +3,9 @@
 A scene's runner module provides a frozen dataclass ``Params`` and a function
 ``run(params, ctx) -> dict`` returning the scene's named results (flat JSON; an
 optional ``physics_added`` list names physics the run switched on beyond the scene
-file's ``physics``, and is merged into it). The runner writes series/arrays/plots through ``ctx.writer``; this module adds the
-common summary fields and turns failures into a kept, marked results folder.
+file's ``physics``, and is merged into it). The runner writes series/arrays/plots
+through ``ctx.writer``; this module adds the common summary fields and turns failures
+into a kept, marked results folder.
 """
 
 from __future__ import annotations

@@ -345,8 +345,17 @@ def run(p: Params, ctx) -> dict:
     if stopped_early:
         return {"status_detail": f"stopped at t = {s * p.dt_s:.4f} s after {p.stop_after_s} s wall time; "
                                  f"continue with --resume {ctx.out_dir}", "complete": False,
-                "steps_done": s, "steps": r.n_steps}
-    return _finish(r, resumed)
+                "steps_done": s, "steps": r.n_steps, **_physics_added(p)}
+    return {**_finish(r, resumed), **_physics_added(p)}
+
+
+def _physics_added(p: Params) -> dict:
+    """What a run switched on beyond the scene file's physics list (every summary names it,
+    a piece's too; the runner merges it into ``physics``)."""
+    if p.fill_damping_tau_s <= 0:
+        return {}
+    return {"physics_added": [f"filling drag -m v / tau, tau = {p.fill_damping_tau_s:g} s, "
+                              f"released at t = {p.fill_damping_until_s:g} s"]}
 
 
 def _flow_pattern(stagnant_wall: float, measured_at, p: Params) -> str:
@@ -413,9 +422,6 @@ def _finish(r: _Run, resumed: bool) -> dict:
         "preset_note": p.note,
         "neighbour_rebuilds": r.sim.rebuilds,
     }
-    if p.fill_damping_tau_s > 0:       # the summary names the physics a run switched on
-        out["physics_added"] = [f"filling drag -m v / tau, tau = {p.fill_damping_tau_s:g} s, "
-                                f"released at t = {p.fill_damping_until_s:g} s"]
     if c.kind == "flat_silo":
         rho_b = _bulk_density(r)
         band = [beverloo_square(rho_b, G, c.outlet_width, r.d, 0.55, 2.9),
