@@ -151,19 +151,24 @@ def test_fe_panel_finds_the_fields_of_a_real_run(full_contact):
     assert counts["fem_meshes"] == 1 and counts["fem_snapshots"] == m.n
 
 
-def test_cylinder_on_the_fe_plate_one_speed(tmp_path):
-    """cylinder_rigid ci at one speed with model=fe (2 elements and 2 steps per contact
-    half-width, a smoke-scale plate): the plate takes the prescribed 42 um
-    penetration exactly (displacement control), the friction from the contact forces equals the
-    one from the bonded base's reactions (global equilibrium of the FE solution, 1e-9), and the
-    speed's row, its steps and its mesh snapshots are stored."""
+CYLINDER_FE = {"model": "fe", "speed_min_mm_s": 0.1, "speed_max_mm_s": 0.1, "steady_state_check": False,
+               "fe_elements_per_halfwidth": 2, "fe_steps_per_halfwidth": 2}
+
+
+def test_cylinder_on_the_fe_plate_penetration_control(tmp_path):
+    """cylinder_rigid on the thesis' 2 mm plate at one speed with model=fe (2 elements and 2
+    steps per contact half-width, a smoke-scale plate; the layer on a short cell, steady-state
+    solver): the plate takes the prescribed 42 um penetration exactly (displacement control),
+    the friction from the contact forces equals the one from the bonded base's reactions (global
+    equilibrium of the FE solution, 1e-9), and the speed's row, its steps and its mesh snapshots
+    are stored."""
     out = tmp_path / "cyl"
-    s = run_scene("cylinder_rigid", "ci", "cpu", out, {"model": "fe", "speed_min_mm_s": 0.1, "speed_max_mm_s": 0.1,
-                                                        "steady_state_check": False, "fe_elements_per_halfwidth": 2,
-                                                        "fe_steps_per_halfwidth": 2}, quiet=True)
+    s = run_scene("cylinder_rigid", "ci", "cpu", out,
+                  {**CYLINDER_FE, "layer_thickness_um": 2000.0, "penetration_um": 42.0, "cell_length_um": 4000.0,
+                   "n_points": 1024, "solver": "steady_state"}, quiet=True)
     (label,) = s["speed_labels"]
     fe = s[label]["fe"]
-    assert s["fe_penetration_um"] == 42.0 and s["fe_plate_um"] == 2000.0
+    assert s["fe_control"] == "penetration" and s["fe_penetration_um"] == 42.0 and s["fe_plate_um"] == 2000.0
     assert fe["penetration_um"] == pytest.approx(42.0, rel=1e-12)
     assert fe["mu"] > 0 and abs(fe["mu_reaction"] / fe["mu"] - 1) <= 1e-9
     assert fe["geometric_halfwidth_um"] == pytest.approx(math.sqrt(2 * 250 * 42 - 42 ** 2))
@@ -172,6 +177,24 @@ def test_cylinder_on_the_fe_plate_one_speed(tmp_path):
         assert f["series/fe_speeds"].shape[0] == 1 and f["series/fe_speeds"][0, 2] == pytest.approx(fe["mu"])
         assert f["series/fe_steps"].shape[0] == fe["steps"]
         assert f"arrays/fe/{label}/snapshots" in f
+
+
+def test_cylinder_on_the_fe_plate_load_control(tmp_path):
+    """The half-space preset (load control) with model=fe: the FE plate carries the half-space's
+    load per unit length (1e-9; the penetration is the unknown), its mesh is sized from the
+    half-space's contact half-width at that speed, and at 2 elements per half-width its contact
+    half-width lies within 25 % of the half-space's and mu within 30 % (same load and material;
+    the 2 mm plate is 30 half-widths deep)."""
+    s = run_scene("cylinder_rigid", "ci", "cpu", tmp_path / "cyl", CYLINDER_FE, quiet=True)
+    (label,) = s["speed_labels"]
+    row = s[label]
+    fe = row["fe"]
+    assert s["fe_control"] == "load" and "fe_penetration_um" not in s
+    assert fe["control"] == "load" and fe["normal_force_N_per_m"] == pytest.approx(row["load_N_per_m"], rel=1e-9)
+    assert fe["mesh_halfwidth_um"] == pytest.approx(row["contact_halfwidth_um"], rel=1e-12)
+    assert fe["penetration_um"] > 0 and s["fe_penetration_um_by_speed"] == [fe["penetration_um"]]
+    assert abs(fe["contact_halfwidth_um"] / row["contact_halfwidth_um"] - 1) < 0.25
+    assert abs(fe["mu"] / row["mu_hysteresis"] - 1) < 0.3 and abs(fe["mu_reaction"] / fe["mu"] - 1) <= 1e-9
 
 
 ERRORS = [

@@ -1,7 +1,8 @@
 """A small progress bar on stderr (no dependency).
 
 On a terminal it redraws one line; otherwise (logs, CI) it prints a line at
-every tenth of the work so long runs still show they are alive.
+every tenth of the work and at least once a minute while updates come, so long
+runs still show they are alive.
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ import time
 
 
 class Progress:
+    log_interval_s = 60.0     # off a terminal: the longest silence between two lines while updates come
+
     def __init__(self, total: float, desc: str = "", unit: str = "", enabled: bool = True, stream=None):
         self.total = max(float(total), 1e-300)
         self.desc, self.unit, self.enabled = desc, unit, enabled
@@ -41,8 +44,9 @@ class Progress:
             self.stream.flush()
         else:
             decile = int(frac * 10)
-            if decile > self._last_decile:
-                self._last_decile = decile
+            if decile > self._last_decile or now - self._last_draw >= self.log_interval_s:
+                self._last_decile = max(decile, self._last_decile)
+                self._last_draw = now
                 self.stream.write(f"{self.desc}: {100 * frac:5.1f}% after {now - self.t0:.1f}s {extra}\n")
                 self.stream.flush()
 

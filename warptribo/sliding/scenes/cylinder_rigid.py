@@ -29,12 +29,15 @@ alone: the choice for long cells, where the marcher needs ~n/2 steps per period 
 The material defaults to a 15-term fit to E' of the synthetic EPDM (``epdm_fit_storage15``),
 as in the thesis; any material name works.
 
-``model = "fe"`` (:mod:`.fe_cases`) adds at every speed the thesis' own set-up on the
-large-strain FE block: a plate ``layer_thickness_um`` thick (default the thesis' 2 mm),
-bonded to a rigid base, free sides ``fe_block_width_um`` apart, the exact circle pressed to
-``penetration_um`` (default the thesis' 42 um) below the undeformed top and slid over a fine
-zone of ``fe_max_periods`` x 2 a (a = sqrt(2 R d - d^2)); the half-space (or layer) answer of
-the preset stays beside it (``-p thesis_layer`` gives the layer with the same penetration).
+``model = "fe"`` (:mod:`.fe_cases`) adds at every speed the same case on the large-strain FE
+plate: ``layer_thickness_um`` thick (the thesis' 2 mm where the preset has no layer), bonded to
+a rigid base, free sides ``fe_block_width_um`` apart, the exact circle slid over a fine zone of
+``fe_max_periods`` periods of 2 a, under the preset's loading: ``-p thesis_layer`` prescribes
+``penetration_um`` (the thesis' 42 um) below the undeformed top, a = sqrt(2 R d - d^2); the
+half-space presets hold the half-space's load per unit length (the penetration an unknown), a =
+the half-space's contact half-width at that speed. The half-space (or layer) answer stays
+beside it; under load control the FE's finite plate against the half-space is the difference
+left.
 """
 
 from __future__ import annotations
@@ -107,10 +110,13 @@ class Params(CylinderSweep, CylinderFEOptions):
         elif self.cell_check_um:
             raise InputError("cell_check_um: the cell-length check is for a layer (set layer_thickness_um)")
         if self.model == "fe":
-            from .fe_cases import cylinder_path
+            from .fe_cases import cylinder_halfwidth, cylinder_path
 
             H, D = fe_plate(self)
-            cylinder_path(self, self.radius_um * 1e-6, D, H)
+            # load control: the relaxed half-width is the widest contact the sweep can have
+            a = (cylinder_halfwidth(self.radius_um * 1e-6, D, H) if D is not None
+                 else self.halfwidth_relaxed_um * 1e-6)
+            cylinder_path(self, a)
 
 
 def cylinder_shape(x, radius: float, length: float):
@@ -256,29 +262,35 @@ FE_SPEED_COLUMNS = ["speed_m_s", "f_Hz", "mu_fe", "mu_halfspace", "tan_delta", "
                     "dofs_fe", "wall_fe_s"]
 
 
-def fe_plate(p: Params) -> tuple[float, float]:
-    """(plate thickness, penetration) [m] of the FE set-up: the preset's layer and penetration,
-    else the thesis' 2 mm plate and 42 um."""
-    from .fe_cases import THESIS_PENETRATION_UM, THESIS_PLATE_UM
+def fe_plate(p: Params) -> tuple[float, Optional[float]]:
+    """(plate thickness, penetration or None) [m] of the FE set-up: the preset's layer (else the
+    thesis' 2 mm plate) and its prescribed penetration; None under load control (the half-space
+    presets), where the FE plate carries the half-space's load."""
+    from .fe_cases import THESIS_PLATE_UM
 
     H = (p.layer_thickness_um if p.layer_thickness_um is not None else THESIS_PLATE_UM) * 1e-6
-    D = (p.penetration_um if p.penetration_um is not None else THESIS_PENETRATION_UM) * 1e-6
+    D = p.penetration_um * 1e-6 if p.penetration_um is not None else None
     return H, D
 
 
 def _fe_speed(p: Params, ctx, m, R: float, v: float, i: int, series, steps, row: dict) -> dict:
+    """The FE plate at speed ``v`` under the preset's loading: its penetration, or the load per
+    unit length of the half-space row ``row`` with the mesh and period sized from that row's
+    contact half-width."""
     import dataclasses
 
     from . import fe_cases
 
     H, D = fe_plate(p)
     label = f"v{v * 1e3:.3g}mm_s"
-    fe = fe_cases.run_cylinder_speed(p, m, R, D, H, v, label=label, index=i, ctx=ctx, series=steps,
+    ctl = (dict(penetration=D) if D is not None else
+           dict(load=row["load_N_per_m"], halfwidth=row["contact_halfwidth_um"] * 1e-6))
+    fe = fe_cases.run_cylinder_speed(p, m, R, H, v, **ctl, label=label, index=i, ctx=ctx, series=steps,
                                      device=ctx.device)
     if p.fe_mesh_check:
         coarse = dataclasses.replace(p, fe_elements_per_halfwidth=max(2, p.fe_elements_per_halfwidth // 2),
                                      fe_steps_per_halfwidth=max(2, p.fe_steps_per_halfwidth // 2))
-        c = fe_cases.run_cylinder_speed(coarse, m, R, D, H, v, label=f"{label} (mesh check)", index=i,
+        c = fe_cases.run_cylinder_speed(coarse, m, R, H, v, **ctl, label=f"{label} (mesh check)", index=i,
                                         device=ctx.device, view=False)
         fe["mesh_check"] = fe_cases.mesh_check(fe, c)
     fe["mu_over_tan_delta"] = fe["mu"] / row["tan_delta"] if row["tan_delta"] else None
@@ -294,10 +306,16 @@ def _fe_summary(p: Params, rows: list) -> dict:
     H, D = fe_plate(p)
     mu = np.array([r["fe"]["mu"] for r in rows])
     td = np.array([r["tan_delta"] for r in rows])
-    out = {"model": "fe", "fe_plate_um": H * 1e6, "fe_penetration_um": D * 1e6,
+    loading = "an exact circle at a prescribed penetration" if D is not None else \
+        "an exact circle under the half-space's load per unit length"
+    out = {"model": "fe", "fe_plate_um": H * 1e6, "fe_control": "penetration" if D is not None else "load",
            "fe_mu_max": float(mu.max()), "fe_f_at_mu_max_Hz": float(rows[int(np.argmax(mu))]["f_Hz"]),
            "physics_added": ["large-strain visco-hyperelastic FE plate (warptribo.fem): plane strain, bonded base, "
-                             "free sides, Mooney-Rivlin x Prony, exact circle at a prescribed penetration"]}
+                             f"free sides, Mooney-Rivlin x Prony, {loading}"]}
+    if D is not None:
+        out["fe_penetration_um"] = D * 1e6
+    else:
+        out["fe_penetration_um_by_speed"] = [r["fe"]["penetration_um"] for r in rows]
     if len(mu) > 2 and np.all(mu > 0):
         out["fe_log_correlation_mu_tan_delta"] = float(np.corrcoef(np.log(mu), np.log(td))[0, 1])
     return out

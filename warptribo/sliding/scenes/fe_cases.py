@@ -471,7 +471,6 @@ def run_sine_case(opts: SineFEOptions, kw: dict, thesis_height_um: float, *, lab
 
 # ------------------------------------------------------------------------------ the rigid cylinder
 THESIS_PLATE_UM = 2000.0          # the thesis' rubber plate under the cylinder (bottom fixed)
-THESIS_PENETRATION_UM = 42.0      # its prescribed penetration, from the undeformed top
 
 
 @dataclass(frozen=True)
@@ -489,30 +488,36 @@ class CylinderFEOptions(FEOptions):
                                    doc="FE: element width at the plate's sides / in the fine zone (1-1e4)")
 
 
-def cylinder_path(opts: CylinderFEOptions, radius: float, penetration: float, height: float):
-    """``(a, slide, fine)`` [m]: the geometric contact half-width ``a = sqrt(2 R d - d^2)``, the
-    sliding path (``fe_max_periods`` periods of 2 a) and the fine zone (path + 4 a); InputError
-    naming the field when the penetration or the plate does not fit (checked before a run)."""
+def cylinder_halfwidth(radius: float, penetration: float, height: float) -> float:
+    """The geometric contact half-width ``a = sqrt(2 R d - d^2)`` [m] of the circle pressed ``d``
+    below the undeformed top; InputError naming ``penetration_um`` when it does not fit."""
     if not (0 < penetration < min(radius, height)):
         raise InputError(f"penetration_um: {penetration * 1e6:g} um must lie between 0 and the radius "
                          f"({radius * 1e6:g} um) and the plate thickness ({height * 1e6:g} um)")
-    a = math.sqrt(2 * radius * penetration - penetration ** 2)
+    return math.sqrt(2 * radius * penetration - penetration ** 2)
+
+
+def cylinder_path(opts: CylinderFEOptions, a: float):
+    """``(slide, fine)`` [m] for the contact half-width ``a`` [m]: the sliding path
+    (``fe_max_periods`` periods of 2 a) and the fine zone (path + 4 a); InputError naming the
+    field when the plate is too narrow for them (checked before a run)."""
     slide = opts.fe_max_periods * 2 * a
     W = opts.fe_block_width_um * 1e-6
     wf = slide + 4 * a
     if wf >= 0.9 * W:
         raise InputError(f"fe_block_width_um: {W * 1e6:g} um is too narrow for the sliding path and the contact "
                          f"({wf * 1e6:.4g} um); allowed: > {wf / 0.9 * 1e6:.4g} um (or fewer fe_max_periods)")
-    return a, slide, wf
+    return slide, wf
 
 
-def cylinder_block(opts: CylinderFEOptions, radius: float, penetration: float, height: float):
-    """``(BlockSpec, a, slide)``: the plate with a uniform fine zone around its centre that holds
+def cylinder_block(opts: CylinderFEOptions, a: float, height: float):
+    """``(BlockSpec, slide)``: the plate with a uniform fine zone around its centre that holds
     the whole sliding path (``fe_max_periods`` periods of 2 a) plus 2 a on either side, graded
-    towards the free sides; ``a`` the geometric contact half-width [m], ``slide`` the path [m]."""
+    towards the free sides, ``fe_elements_per_halfwidth`` elements per ``a`` [m] in the fine zone;
+    ``slide`` the path [m]."""
     from ...fem import BlockSpec
 
-    a, slide, wf = cylinder_path(opts, radius, penetration, height)
+    slide, wf = cylinder_path(opts, a)
     W = opts.fe_block_width_um * 1e-6
     h = a / opts.fe_elements_per_halfwidth
     n_f = max(2, int(round(wf / h)))
@@ -535,28 +540,45 @@ def cylinder_block(opts: CylinderFEOptions, radius: float, penetration: float, h
     ny, grading = graded_column(height, opts.fe_top_aspect * h, opts.fe_growth)
     block = BlockSpec(width=W, height=height, nx=nx, ny=ny, grading=grading, periodic=False,
                       x_grading=max(g, 1.0) if nx >= 3 else 1.0, x_fine_fraction=wf / W, element=opts.fe_element)
-    return block, a, slide
+    return block, slide
 
 
-def run_cylinder_speed(opts: CylinderFEOptions, prony, radius: float, penetration: float, height: float,
-                       speed: float, *, label: str, index: int = 0, ctx=None, series=None, device: str = "cpu",
-                       view: bool = True) -> dict:
-    """The rigid cylinder slid over the plate at ``speed`` [m/s] on the FE block, penetration
-    ``penetration`` [m] below the undeformed top held (the thesis' loading); a period is 2 a of
-    sliding, the cylinder starts ``slide / 2`` left of the plate's centre."""
+def run_cylinder_speed(opts: CylinderFEOptions, prony, radius: float, height: float, speed: float, *,
+                       penetration: Optional[float] = None, load: Optional[float] = None,
+                       halfwidth: Optional[float] = None, label: str, index: int = 0, ctx=None, series=None,
+                       device: str = "cpu", view: bool = True) -> dict:
+    """The rigid cylinder slid over the plate at ``speed`` [m/s] on the FE block under one of two
+    loadings: the ``penetration`` [m] below the undeformed top held (the thesis' loading; the mesh
+    and the period from the geometric half-width a = sqrt(2 R d - d^2)), or the normal ``load``
+    [N/m] held (the half-space presets' loading; penetration an unknown; mesh and period from the
+    expected contact half-width ``halfwidth`` [m], e.g. the half-space's at that speed). A period
+    is 2 a of sliding; the cylinder starts ``slide / 2`` left of the plate's centre."""
     from ...fem import CylinderSurface, FESliding
     from ...motion import Motion
 
-    block, a, slide = cylinder_block(opts, radius, penetration, height)
+    if (penetration is None) == (load is None):
+        raise InputError("penetration_um: give exactly one of a penetration and a load for the FE cylinder")
+    if penetration is not None:
+        a = cylinder_halfwidth(radius, penetration, height)
+        control = {"penetration": penetration}
+    else:
+        if not (halfwidth and halfwidth > 0 and load > 0):
+            raise InputError("halfwidth_relaxed_um: load control needs a positive load and contact half-width")
+        a = float(halfwidth)
+    block, slide = cylinder_block(opts, a, height)
+    if load is not None:
+        control = {"pressure": load / block.width}
     x_start = block.x0 + block.width / 2 - slide / 2
     spp = max(2, 2 * opts.fe_steps_per_halfwidth)
-    fe = FESliding(block, fe_material(prony, opts), CylinderSurface(radius, center=x_start), penetration=penetration,
+    fe = FESliding(block, fe_material(prony, opts), CylinderSurface(radius, center=x_start), **control,
                    contact=contact_options(opts), solver=solver_options(opts), device=device)
     res = run_case(fe, Motion(speed=speed), 2 * a / speed, spp, opts, label=label, index=index, ctx=ctx,
                    series=series, view_group=f"fe/{label}" if view else None,
-                   view_label=f"cylinder R = {radius * 1e3:g} mm, d = {penetration * 1e6:g} um, "
-                              f"{speed * 1e3:.3g} mm/s",
+                   view_label=f"cylinder R = {radius * 1e3:g} mm, "
+                              + (f"d = {penetration * 1e6:g} um, " if load is None else f"{load:.4g} N/m, ")
+                              + f"{speed * 1e3:.3g} mm/s",
                    view_attrs={"case": label, "period_s": 2 * a / speed})
-    res.update({"geometric_halfwidth_um": a * 1e6, "slide_um": slide * 1e6,
+    res.update({("geometric_halfwidth_um" if load is None else "mesh_halfwidth_um"): a * 1e6,
+                "control": "penetration" if load is None else "load", "slide_um": slide * 1e6,
                 "contact_halfwidth_um": res["contact_fraction"] * block.width / 2 * 1e6})
     return res
