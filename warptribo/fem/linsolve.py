@@ -58,11 +58,15 @@ class ScipySolver:
         self.ordering = None
         self.stats = LinearStats()
 
-    # Minimum degree on A + A^T in SuperLU's symmetric mode keeps the diagonal pivots unless one
-    # is below 1 % of its column's largest entry: on the condensed Q2/P1 systems (Table 4.1 cell,
-    # 4352 dofs) that is 3-4x less fill and time than a 10 % threshold, at the same residual
-    # (bench/fem.py; the systems are symmetric without friction, nearly so with it).
-    ORDERINGS = {"MMD_AT_PLUS_A": {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.01,
+    # Minimum degree on A + A^T in SuperLU's symmetric mode with diagonal pivots (threshold 1e-6:
+    # off-diagonal only for a vanishing diagonal). The condensed Q2/P1 tangents are symmetric
+    # without friction and nearly so with it, and definite away from instabilities, so diagonal
+    # pivots are what a Cholesky would take. A 1 % threshold is as fast on a glassy block, but on
+    # a relaxed near-incompressible one (bulk / shear modulus ~1e6: the cylinder at 5e-6 mm/s,
+    # 24,896 dofs) it pivots off the diagonal: 10x the fill, 47x the time (5.1 s vs 0.11 s per
+    # factorisation) and a 200x larger residual of a test solve (4.3e-6 vs 2.2e-8)
+    # (bench/fem_pivot.py).
+    ORDERINGS = {"MMD_AT_PLUS_A": {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 1e-6,
                                    "options": {"SymmetricMode": True}},
                  "COLAMD": {"permc_spec": "COLAMD"}}
 
