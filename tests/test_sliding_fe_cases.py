@@ -215,3 +215,22 @@ def test_bad_combinations_exit_2_naming_the_field(capsys, tmp_path, args, field)
     assert rc == 2, err
     assert len(err) == 1 and err[0].startswith("warptribo: error: " + field), err
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_steps_per_period_keep_a_narrow_contact_resolved_in_time():
+    """The sine cases' steps per period: fe_steps_per_wavelength per shortest wavelength over the
+    cell, raised so that a contact of fraction cf passes a rubber point in >= fe_steps_per_contact
+    steps (ceil(12 / cf)); unchanged at full contact, without a hint and with the rule off."""
+    from warptribo.sliding.scenes.fe_cases import steps_per_period
+    from warptribo.sliding.scenes.table41_fits import Params
+
+    p = Params(model="fe")
+    lam = 100e-6 / 9
+    assert p.fe_steps_per_contact == 12 and p.fe_steps_per_wavelength == 32
+    assert steps_per_period(p, lam, lam, 0.0976) == 123        # Table 4.1 B: 32 -> 123
+    assert steps_per_period(p, lam, lam, 0.5) == 32            # wide contact: 12 / 0.5 < 32
+    assert steps_per_period(p, 9 * lam, lam, 0.0976) == 288    # A+B cell: 9 wavelengths x 32
+    for cf in (1.0, None, 0.0):
+        assert steps_per_period(p, lam, lam, cf) == 32
+    off = Params(model="fe", fe_steps_per_contact=0)
+    assert steps_per_period(off, lam, lam, 0.0976) == 32

@@ -410,6 +410,11 @@ class SineFEOptions(FEOptions):
     fe_steps_per_wavelength: int = param(32, lo=4, hi=4096,
                                          doc="FE: time steps while the surface slides one shortest wavelength "
                                              "(4-4096)")
+    fe_steps_per_contact: int = param(12, lo=0, hi=4096,
+                                      doc="FE: least time steps while the contact passes a point of the rubber; the "
+                                          "steps per period are raised to it from the half-space's contact fraction "
+                                          "(0: off; fewer than ~10 and the contact edges jump from node to node: "
+                                          "energy balance off, mu drifting)")
     fe_geometry: str = param("cell", choices=("cell", "block"),
                              doc="FE: cell = one periodic cell of the case on the thesis' block height (the interior "
                                  "of a long block); block = the thesis' whole block with free sides (fe_block_width_um; "
@@ -435,9 +440,22 @@ def sine_block(opts: SineFEOptions, cell: float, lam_min: float, height: float):
                      element=opts.fe_element)
 
 
+def steps_per_period(opts: SineFEOptions, cell: float, lam_min: float, contact_fraction: Optional[float]) -> int:
+    """Time steps per period of a sine case: ``fe_steps_per_wavelength`` per shortest wavelength
+    ``lam_min`` over the cell ``cell`` [m], raised so that the contact (``contact_fraction`` of the
+    cell, e.g. the half-space's answer of the same case) passes a point of the rubber in at least
+    ``fe_steps_per_contact`` steps."""
+    spp = max(4, int(round(opts.fe_steps_per_wavelength * cell / lam_min)))
+    if opts.fe_steps_per_contact and contact_fraction and 0 < contact_fraction < 1:
+        spp = max(spp, int(math.ceil(opts.fe_steps_per_contact / contact_fraction)))
+    return spp
+
+
 def run_sine_case(opts: SineFEOptions, kw: dict, thesis_height_um: float, *, label: str, index: int = 0, ctx=None,
-                  series=None, device: str = "cpu", view: bool = True) -> dict:
-    """One sine case (``kw``: the :class:`.sine_sliding.Params` fields of the case) on the FE block."""
+                  series=None, device: str = "cpu", view: bool = True,
+                  contact_fraction: Optional[float] = None) -> dict:
+    """One sine case (``kw``: the :class:`.sine_sliding.Params` fields of the case) on the FE block;
+    ``contact_fraction``: the expected one (the half-space's), for :func:`steps_per_period`."""
     from ...fem import FESliding, SineSurface
     from ...fitting.catalogue import resolve_material
     from ...motion import Motion
@@ -453,7 +471,7 @@ def run_sine_case(opts: SineFEOptions, kw: dict, thesis_height_um: float, *, lab
     cell = (kw.get("cell_length_um") or kw["wavelength_um"]) * 1e-6
     height = (opts.fe_height_um if opts.fe_height_um is not None else thesis_height_um) * 1e-6
     block = sine_block(opts, cell, lam_min, height)
-    spp = max(4, int(round(opts.fe_steps_per_wavelength * cell / lam_min)))
+    spp = steps_per_period(opts, cell, lam_min, contact_fraction)
     v = kw["speed_mm_s"] * 1e-3
     pressure = kw.get("pressure_MPa")
     pressure = (0.5 if pressure is None else pressure) * 1e6

@@ -245,12 +245,14 @@ def run_fe(p: Params, ctx, cases) -> dict:
     height = THESIS_HEIGHT_UM[p.case]
     for i, (label, kw, pub) in enumerate(cases):
         hs, _ = halfspace_case(p, kw, pub, ctx.device)
-        fe = fe_cases.run_sine_case(p, kw, height, label=label, index=i, ctx=ctx, series=steps, device=ctx.device)
+        cf = hs["contact_fraction"]
+        fe = fe_cases.run_sine_case(p, kw, height, label=label, index=i, ctx=ctx, series=steps, device=ctx.device,
+                                    contact_fraction=cf)
         if p.fe_mesh_check:
             coarse = dataclasses.replace(p, fe_elements_per_wavelength=max(2, p.fe_elements_per_wavelength // 2),
                                          fe_steps_per_wavelength=max(4, p.fe_steps_per_wavelength // 2))
             c = fe_cases.run_sine_case(coarse, kw, height, label=f"{label} (mesh check)", index=i, device=ctx.device,
-                                       view=False)
+                                       view=False, contact_fraction=cf)
             fe["mesh_check"] = fe_cases.mesh_check(fe, c)
         res = {"model": "fe", **fe, "mu_halfspace": hs["mu_total"],
                "mu_fe_over_halfspace": fe["mu"] / hs["mu_total"] if hs["mu_total"] else None,
