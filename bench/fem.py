@@ -22,7 +22,7 @@ Measured on this CPU (2 cores, no other job running; nx = 32 / 64 / 128, 4352 / 
 23552 dofs): 9.5 / 22.7 / 89 s per period, mu 0.015827 / 0.015660 / 0.015699 (not
 monotone; nx = 64 differs by 0.25 % and nx = 32 by 0.82 % from nx = 128), 6.0 / 6.2 / 8.9
 Newton iterations per step; about 12 minutes for ``--nx 32 64 128``. (With another job on
-the second core nx = 64 took 66 s per period.)
+the second core nx = 32 took 13.1 s and nx = 64 66 s per period, same mu.)
 
     python bench/fem.py                    # nx = 16 32 64 (a few minutes on this CPU)
     python bench/fem.py --nx 16 32 64 128  # adds the 0.4 um node spacing
