@@ -496,8 +496,9 @@ class CylinderFEOptions(FEOptions):
     """FE parameters of the rigid cylinder on the plate (:mod:`.cylinder_rigid`)."""
 
     fe_elements_per_halfwidth: int = param(12, lo=2, hi=1024,
-                                           doc="FE: elements across the geometric contact half-width "
-                                               "a = sqrt(2 R d - d^2) in the fine zone (2-1024)")
+                                           doc="FE: elements across the contact half-width a in the fine zone "
+                                               "(penetration control: a = sqrt(2 R d - d^2); load control: the "
+                                               "half-space's at that speed) (2-1024)")
     fe_steps_per_halfwidth: int = param(12, lo=2, hi=4096,
                                         doc="FE: time steps while the cylinder slides one half-width a (2-4096)")
     fe_block_width_um: float = param(8000.0, lo=100.0, hi=1e6, units="um",
@@ -576,16 +577,14 @@ def run_cylinder_speed(opts: CylinderFEOptions, prony, radius: float, height: fl
 
     if (penetration is None) == (load is None):
         raise InputError("penetration_um: give exactly one of a penetration and a load for the FE cylinder")
-    if penetration is not None:
+    if load is None:
         a = cylinder_halfwidth(radius, penetration, height)
-        control = {"penetration": penetration}
-    else:
-        if not (halfwidth and halfwidth > 0 and load > 0):
-            raise InputError("halfwidth_relaxed_um: load control needs a positive load and contact half-width")
+    elif halfwidth and halfwidth > 0 and load > 0:
         a = float(halfwidth)
+    else:
+        raise InputError("halfwidth_relaxed_um: load control needs a positive load and contact half-width")
     block, slide = cylinder_block(opts, a, height)
-    if load is not None:
-        control = {"pressure": load / block.width}
+    control = {"penetration": penetration} if load is None else {"pressure": load / block.width}
     x_start = block.x0 + block.width / 2 - slide / 2
     spp = max(2, 2 * opts.fe_steps_per_halfwidth)
     fe = FESliding(block, fe_material(prony, opts), CylinderSurface(radius, center=x_start), **control,
