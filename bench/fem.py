@@ -15,17 +15,25 @@ period, Newton iterations per step, mu, contact fraction, penetration, the energ
 (dashpot dissipation / friction power - 1, and the same with the viscous-overstress power)
 and the error of mu against the Richardson extrapolation of the two finest meshes (observed
 order from the three finest; the finest mesh's own row then shows the extrapolation's
-estimate of its error). When mu is not monotone in the mesh, no order is claimed and the
+estimate of its error; ``--dt-check`` adds the finest mesh on twice the steps per period, the
+time-step error). When mu is not monotone in the mesh, no order is claimed and the
 finest mesh's error is estimated by its difference from the next coarser one.
 
 Measured on this CPU (2 cores, no other job running; nx = 32 / 64 / 128, 4352 / 10240 /
 23552 dofs): 9.5 / 22.7 / 89 s per period, mu 0.015827 / 0.015660 / 0.015699 (not
 monotone; nx = 64 differs by 0.25 % and nx = 32 by 0.82 % from nx = 128), 6.0 / 6.2 / 8.9
 Newton iterations per step; about 12 minutes for ``--nx 32 64 128``. (With another job on
-the second core nx = 32 took 13.1 s and nx = 64 66 s per period, same mu.)
+the second core nx = 32 took 13.1 s and nx = 64 66 s per period, same mu.) The time step, on the
+same CPU with an FE job on the second core: nx = 64 on 32 / 64 / 128 steps per period gives mu
+0.015660 / 0.015686 / 0.015704 (47.9 and 78.4 s per period for 64 and 128 steps), so its
+32-step value lies 0.28 % below the 128-step one; nx = 32 on 32 / 64 steps gives 0.015827 /
+0.015580 (its contact, 16 % of the cell, passes a point in 5 steps at 32 steps per period).
+Energy balance (dashpot / viscous overstress) at nx = 64: +1.3 % / -1.3 % on 64 steps, +0.43 %
+/ -0.41 % on 128.
 
     python bench/fem.py                    # nx = 16 32 64 (a few minutes on this CPU)
     python bench/fem.py --nx 16 32 64 128  # adds the 0.4 um node spacing
+    python bench/fem.py --nx 32 --dt-check # and nx = 32 on 64 steps: the time-step error
     python bench/fem.py --device cuda --solver warp   # the device path (warp.fem + warp.sparse)
     python bench/fem.py --compare cuda               # the device path against the CPU reference
 
@@ -66,7 +74,7 @@ def vertical_mesh(h_top: float, height: float = HEIGHT, ratio: float = 1.25) -> 
     return ny, q ** (ny - 1)
 
 
-def run(nx: int, args) -> dict:
+def run(nx: int, args, steps_per_period: int | None = None) -> dict:
     mat = ViscoHyperelastic.from_prony(epdm_like(terms_per_decade=2), HyperelasticLaw(poisson=0.4999))
     ny, grading = vertical_mesh(LAM / nx)
     block = BlockSpec(width=LAM, height=HEIGHT, nx=nx, ny=ny, grading=grading, periodic=True)
@@ -77,7 +85,7 @@ def run(nx: int, args) -> dict:
     means, walls = [], []
     for k in range(args.max_periods):
         t0 = time.perf_counter()
-        rows = fe.slide(Motion(speed=V), T, args.steps_per_period)
+        rows = fe.slide(Motion(speed=V), T, steps_per_period or args.steps_per_period)
         walls.append(time.perf_counter() - t0)
         means.append(period_mean(rows))
         if k >= 1 and abs(means[-1]["mu"] - means[-2]["mu"]) <= args.steady_tol * abs(means[-1]["mu"]):
@@ -126,6 +134,8 @@ def main(argv=None) -> int:
     ap.add_argument("--press-steps", type=int, default=6)
     ap.add_argument("--max-periods", type=int, default=5)
     ap.add_argument("--steady-tol", type=float, default=2e-3)
+    ap.add_argument("--dt-check", action="store_true",
+                    help="also run the finest mesh on twice the steps per period: the time-step error of mu")
     ap.add_argument("--compare", metavar="DEVICE", default=None,
                     help="only compare the warp path on DEVICE with the CPU reference (small case)")
     ap.add_argument("--nu", type=float, default=0.45, help="Poisson ratio of the --compare case")
@@ -159,6 +169,13 @@ def main(argv=None) -> int:
         print(f"observed order of mu {order:.2f}; Richardson-extrapolated mu {mu_inf:.6f}")
         for r in rows:
             print(f"  nx {r['nx']:4d}: error of mu {r['mu'] / mu_inf - 1:+.3%}, {r['wall']:.2f} s per period")
+    if args.dt_check:
+        r1 = rows[-1]
+        r2 = run(r1["nx"], args, 2 * args.steps_per_period)
+        print(f"time step: nx {r1['nx']} on {2 * args.steps_per_period} steps/period: mu {r2['mu']:.6f} "
+              f"({r1['mu'] / r2['mu'] - 1:+.3%} for {args.steps_per_period} steps), energy dashpot "
+              f"{r2['energy']:+.2e} viscous {r2['energy_visc']:+.2e}, {r2['wall']:.2f} s per period"
+              f"{'' if r2['steady'] else ' (not steady)'}", flush=True)
     return 0
 
 

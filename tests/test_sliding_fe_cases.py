@@ -234,3 +234,42 @@ def test_steps_per_period_keep_a_narrow_contact_resolved_in_time():
         assert steps_per_period(p, lam, lam, cf) == 32
     off = Params(model="fe", fe_steps_per_contact=0)
     assert steps_per_period(off, lam, lam, 0.0976) == 32
+
+
+def test_cylinder_plate_side_columns_are_bounded_for_a_narrow_contact():
+    """The cylinder plate's x mesh (8 mm wide, fine zone 20 a at 12 elements per a): the side
+    cells start at the fine width h and grow geometrically; a contact much narrower than the plate
+    (a = 5 um, where the fixed grading 30 would need over 1000 columns a side) is held to
+    fe_side_cells_max columns a side, the first still h (within 1e-9) and the plate still 8 mm;
+    a = 56 um (86 columns a side) keeps the grading 30 (first side cell within 2 % of h: the whole
+    number of cells nearest to it)."""
+    from warptribo.fem.mesh import _x_coordinates
+    from warptribo.sliding.scenes.fe_cases import CylinderFEOptions, cylinder_block, side_grading_for
+
+    o = CylinderFEOptions()
+    assert o.fe_side_cells_max == 96
+    for a, graded in ((5e-6, False), (56e-6, True)):
+        block, _ = cylinder_block(o, a, 2e-3)
+        x = _x_coordinates(block)
+        d = np.diff(x)
+        h = 20 * a / 240
+        n_f = 240
+        n_s = (block.nx - n_f) // 2
+        assert block.nx == n_f + 2 * n_s and n_s <= o.fe_side_cells_max
+        assert x[-1] - x[0] == pytest.approx(8e-3, rel=1e-12)
+        np.testing.assert_allclose(d[n_s:n_s + n_f], h, rtol=1e-9)             # the fine zone
+        tol = 0.02 if graded else 1e-9       # graded: the best whole number of cells for ratio 30
+        assert d[n_s - 1] == pytest.approx(h, rel=tol) and d[n_s + n_f] == pytest.approx(h, rel=tol)
+        q = d[:n_s - 1] / d[1:n_s]                                              # growth outwards
+        np.testing.assert_allclose(q, q[0], rtol=1e-9)
+        assert q[0] > 1.0
+        if graded:
+            assert n_s == 86 and block.x_grading == 30.0
+        else:
+            assert n_s == o.fe_side_cells_max and block.x_grading > 30.0
+            assert d[0] / h == pytest.approx(block.x_grading, rel=1e-9)
+    # the ratio solves side = h (q^n - 1) / (q - 1); no grading when n h already fills the side
+    g = side_grading_for(1.0, 0.01, 20)
+    q = g ** (1 / 19)
+    assert 0.01 * (q ** 20 - 1) / (q - 1) == pytest.approx(1.0, rel=1e-12)
+    assert side_grading_for(1.0, 0.1, 10) == 1.0

@@ -505,6 +505,10 @@ class CylinderFEOptions(FEOptions):
                                      doc="FE: width of the plate, free sides (4 plate thicknesses by default)")
     fe_side_grading: float = param(30.0, lo=1.0, hi=1e4,
                                    doc="FE: element width at the plate's sides / in the fine zone (1-1e4)")
+    fe_side_cells_max: int = param(96, lo=1, hi=100000,
+                                   doc="FE: most element columns on each side of the fine zone; where "
+                                       "fe_side_grading would need more (a contact much narrower than the plate), "
+                                       "the side cells grow faster, still starting at the fine zone's width")
 
 
 def cylinder_halfwidth(radius: float, penetration: float, height: float) -> float:
@@ -529,11 +533,31 @@ def cylinder_path(opts: CylinderFEOptions, a: float):
     return slide, wf
 
 
+def side_grading_for(side: float, h: float, n: int) -> float:
+    """Outermost / first cell width ratio ``q^(n-1)`` of ``n`` cells in geometric progression
+    (ratio ``q`` per cell) that fill ``side`` [m] starting with a cell of width ``h`` [m]:
+    ``side = h (q^n - 1) / (q - 1)``, solved for ``q >= 1`` by bisection (1 when ``n h >= side``)."""
+    if n <= 1 or n * h >= side:
+        return 1.0
+
+    def filled(q):
+        return h * n if q == 1.0 else h * (q ** n - 1) / (q - 1)
+
+    lo, hi = 1.0, 2.0
+    while filled(hi) < side:
+        hi *= 2
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if filled(mid) < side else (lo, mid)
+    return float(hi ** (n - 1))
+
+
 def cylinder_block(opts: CylinderFEOptions, a: float, height: float):
     """``(BlockSpec, slide)``: the plate with a uniform fine zone around its centre that holds
     the whole sliding path (``fe_max_periods`` periods of 2 a) plus 2 a on either side, graded
-    towards the free sides, ``fe_elements_per_halfwidth`` elements per ``a`` [m] in the fine zone;
-    ``slide`` the path [m]."""
+    towards the free sides (from about the fine width to ``fe_side_grading`` times it, in at most
+    ``fe_side_cells_max`` columns per side), ``fe_elements_per_halfwidth`` elements per ``a`` [m]
+    in the fine zone; ``slide`` the path [m]."""
     from ...fem import BlockSpec
 
     slide, wf = cylinder_path(opts, a)
@@ -555,6 +579,9 @@ def cylinder_block(opts: CylinderFEOptions, a: float, height: float):
             if first < h:
                 break
         n_s = best[1]
+        if n_s > opts.fe_side_cells_max:
+            n_s = opts.fe_side_cells_max
+            g = side_grading_for(side, h, n_s)
     nx = n_f + 2 * n_s
     ny, grading = graded_column(height, opts.fe_top_aspect * h, opts.fe_growth)
     block = BlockSpec(width=W, height=height, nx=nx, ny=ny, grading=grading, periodic=False,
