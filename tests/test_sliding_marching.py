@@ -1,6 +1,8 @@
 """Time-marching sliding solver (Warp kernels on the CPU) against closed forms, the
 independent steady-state solver and conservation of energy. Tolerances stated per test."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -167,3 +169,44 @@ def test_bad_input_and_no_convergence():
     sc = SlidingContact(m, sine(256), LAM, dt=1e-3, pressure=1e3, options=SolverOptions(max_iter=2))
     with pytest.raises(SimulationError, match="did not converge"):
         sc.start()
+
+
+def test_contact_patches_and_their_load_weighted_width():
+    """contact_patches: contiguous loaded runs of a periodic array (one wrapping the cell's end
+    counts once), widths in grid points / n and load shares summing to 1; patch_fraction the
+    load-weighted mean width (one patch: the contact fraction; none: 0; full contact: 1)."""
+    from warptribo.sliding.marcher import contact_patches, patch_fraction
+
+    p = np.array([1.0, 0, 0, 2, 2, 2, 0, 0])
+    np.testing.assert_allclose(sorted(contact_patches(p)), [(1 / 8, 1 / 7), (3 / 8, 6 / 7)], rtol=1e-14)
+    assert patch_fraction(p) == pytest.approx(19 / 56, rel=1e-14)
+    wrap = np.array([1.0, 1, 0, 0, 2, 2, 2, 0, 1])                 # [8, 0, 1] is one patch
+    pt = contact_patches(wrap)
+    assert len(pt) == 2
+    np.testing.assert_allclose(sorted(pt), [(3 / 9, 3 / 9), (3 / 9, 6 / 9)], rtol=1e-14)
+    assert patch_fraction(np.array([0, 3.0, 4, 0])) == 0.5
+    assert contact_patches(np.zeros(5)) == [] and patch_fraction(np.zeros(5)) == 0.0
+    assert patch_fraction(np.ones(4)) == 1.0
+
+
+def test_halfspace_cases_take_enough_steps_for_narrow_patches():
+    """Table 4.1 A+B at 25 C on the half-space (256 points): three contact patches of about 2.4 %
+    of the cell, so 144 steps per period let a patch pass a point in under 4 steps; the energy
+    balance is then 6 % off and mu 8 % low. steps_per_contact = 12 runs the case again on
+    ceil(12 / patch fraction) steps: the passage takes >= 12 steps, the dissipated power matches
+    the friction power within 1.5 % and mu rises by more than 5 %."""
+    from warptribo.sliding.scenes import sine_cases as sc
+
+    out = {}
+    for spc in (12, 0):
+        p = sc.Params(case="table41", fits=["storage"], temperatures_C=[25.0], only=["storage_T25C_A+B"],
+                      points_per_min_wavelength=16, steps_per_contact=spc)
+        label, kw, pub = sc.selected_cases(p)[0]
+        out[spc], _ = sc.halfspace_case(p, kw, pub, "cpu")
+    on, off = out[12], out[0]
+    assert off["steps_per_period"] == 144 and off["steps_per_period_raised_from"] is None
+    assert off["contact_patches"] == 3 and off["steps_per_patch_passage"] < 4
+    assert abs(off["power_ratio"] - 1) > 0.04
+    assert on["steps_per_period_raised_from"] == 144 and on["steps_per_patch_passage"] >= 12
+    assert abs(on["power_ratio"] - 1) < 0.015
+    assert on["mu_total"] > 1.05 * off["mu_total"]

@@ -595,6 +595,32 @@ def run_to_steady(sc: SlidingContact, steps_per_period: int, min_periods: int = 
                       sc.iterations_total)
 
 
+def contact_patches(p) -> list[tuple[float, float]]:
+    """The contiguous loaded intervals of a periodic pressure array ``p`` (an interval may wrap
+    around the cell's end): ``(width, load share)`` of each, the width as the fraction of grid
+    points it holds (as ``contact_fraction``), the share as its part of the total load."""
+    p = np.asarray(p, dtype=float)
+    n = p.size
+    on = p > 0
+    if not on.any():
+        return []
+    if on.all():
+        return [(1.0, 1.0)]
+    start = int(np.flatnonzero(~on)[0])          # roll so that the array starts unloaded
+    q, o = np.roll(p, -start), np.roll(on, -start)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], o.astype(np.int8), [0]])))
+    total = float(q[o].sum())
+    return [((b - a) / n, float(q[a:b].sum()) / total) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def patch_fraction(p) -> float:
+    """Load-weighted mean width of the contact patches of ``p`` (:func:`contact_patches`), as a
+    fraction of the cell: the width a point of the rubber spends in contact on a pass through
+    the patch that carries the typical load; equals the contact fraction for one patch."""
+    patches = contact_patches(p)
+    return float(sum(w * f for w, f in patches)) if patches else 0.0
+
+
 def refined_contact_fraction(p) -> float:
     """Contact fraction of a periodic pressure array with each contact edge located
     between grid points. Near the edge of a smooth indenter ``p^2`` is about linear in the

@@ -36,6 +36,7 @@ docs/fem.md). ``only`` restricts a run to some of the case labels.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -71,6 +72,10 @@ class Params(SineFEOptions):
                                       doc="lower bound of the time steps per sliding period (cell / speed)")
     steps_per_min_wavelength: int = param(16, lo=2, hi=4096,
                                           doc="time steps while the indenter moves one shortest wavelength")
+    steps_per_contact: int = param(12, lo=0, hi=4096,
+                                   doc="half-space: least time steps in which a contact patch (the load-weighted mean "
+                                       "patch width) passes a point of the rubber; a case with fewer is run again on "
+                                       "ceil(steps_per_contact / patch fraction) steps per period (0: off)")
     max_periods: int = param(20, lo=2, hi=10000,
                              doc="most sliding periods (cell / speed) per run before giving up on a steady state")
     steady_tol: float = param(2e-3, lo=0.0, lo_open=True, hi=1.0,
@@ -186,13 +191,24 @@ def halfspace_case(p: Params, kw: dict, pub: dict, device: str) -> tuple[dict, l
                     steady_state_check=p.steady_state_check and n <= 2048)
     t0 = time.perf_counter()
     s = simulate(sp, None, device=device)
+    raised_from = None
+    if p.steps_per_contact and 0 < s["patch_fraction"] < 1 and s["steps_per_patch_passage"] < p.steps_per_contact:
+        # narrow patches (several per cell, or a glassy contact): each step would move the contact
+        # edges by a large part of a patch; run the case again on enough steps
+        raised_from, spp = spp, int(math.ceil(p.steps_per_contact / s["patch_fraction"]))
+        sp = SineParams(**kw, n_points=n, steps_per_period=spp, max_periods=p.max_periods,
+                        steady_tol=p.steady_tol, snapshots=0,
+                        steady_state_check=p.steady_state_check and n <= 2048)
+        s = simulate(sp, None, device=device)
     wall = time.perf_counter() - t0
     res = {"mu_hysteresis": s["mu_hysteresis"], "mu_total": s["mu_total"],
            "contact_fraction": s["contact_fraction"], "mean_penetration_um": s["mean_penetration_um"],
            "mean_pressure_MPa": s["mean_pressure_MPa"], "steady_state_reached": s["steady_state_reached"],
            "periods": s["periods"], "n_points": n, "steps_per_period": spp, "wall_s": wall,
            "tan_delta_main": s["tan_delta"], "storage_plane_strain_MPa": s["storage_plane_strain_MPa"],
-           "power_ratio": s["power_ratio"]}
+           "power_ratio": s["power_ratio"], "contact_patches": s["contact_patches"],
+           "patch_fraction": s["patch_fraction"], "steps_per_patch_passage": s["steps_per_patch_passage"],
+           "steps_per_period_raised_from": raised_from}
     if "mu_steady_state_solver" in s:
         res["mu_steady_state_solver"] = s["mu_steady_state_solver"]
     res.update({f"published_{k}": v for k, v in pub.items() if v is not None and k != "note"})

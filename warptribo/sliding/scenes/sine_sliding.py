@@ -131,7 +131,8 @@ def simulate(p: Params, ctx=None, device: str = "cpu", quiet_series: bool = Fals
     """Run the sliding described by ``p``; returns the summary dict (SI inside, units in names).
     With ``ctx`` the series, arrays and plots are written to the results folder."""
     from .. import reference as vr
-    from ..marcher import Motion, SlidingContact, SolverOptions, refined_contact_fraction, run_to_steady
+    from ..marcher import (Motion, SlidingContact, SolverOptions, contact_patches, patch_fraction,
+                           refined_contact_fraction, run_to_steady)
     from ..steady_state import steady_state
 
     device = ctx.device if ctx is not None else device
@@ -181,6 +182,9 @@ def simulate(p: Params, ctx=None, device: str = "cpu", quiet_series: bool = Fals
         "mu_hysteresis_force_ratio": st["mu_hysteresis_force_ratio"],
         "contact_fraction": st["contact_fraction"],
         "contact_fraction_refined": refined_contact_fraction(sc.pressure()),
+        "contact_patches": len(contact_patches(sc.pressure())),
+        "patch_fraction": patch_fraction(sc.pressure()),
+        "steps_per_patch_passage": patch_fraction(sc.pressure()) * p.steps_per_period,
         "mean_penetration_um": st["penetration"] * 1e6,
         "mean_pressure_MPa": p_mean * 1e-6,
         "steady_state_reached": bool(run.steady_state_reached),
