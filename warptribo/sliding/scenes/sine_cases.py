@@ -36,6 +36,7 @@ docs/fem.md). ``only`` restricts a run to some of the case labels.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -196,10 +197,7 @@ def halfspace_case(p: Params, kw: dict, pub: dict, device: str) -> tuple[dict, l
         # narrow patches (several per cell, or a glassy contact): each step would move the contact
         # edges by a large part of a patch; run the case again on enough steps
         raised_from, spp = spp, int(math.ceil(p.steps_per_contact / s["patch_fraction"]))
-        sp = SineParams(**kw, n_points=n, steps_per_period=spp, max_periods=p.max_periods,
-                        steady_tol=p.steady_tol, snapshots=0,
-                        steady_state_check=p.steady_state_check and n <= 2048)
-        s = simulate(sp, None, device=device)
+        s = simulate(dataclasses.replace(sp, steps_per_period=spp), None, device=device)
     wall = time.perf_counter() - t0
     res = {"mu_hysteresis": s["mu_hysteresis"], "mu_total": s["mu_total"],
            "contact_fraction": s["contact_fraction"], "mean_penetration_um": s["mean_penetration_um"],
@@ -249,8 +247,6 @@ FE_CASE_COLUMNS = ["index", "mu_fe", "mu_halfspace", "contact_fraction_fe", "con
 
 def run_fe(p: Params, ctx, cases) -> dict:
     """model = fe: every case on the FE block (:mod:`.fe_cases`), its half-space answer beside."""
-    import dataclasses
-
     from . import fe_cases
 
     prog = ctx.progress(len(cases), f"{p.case} (FE)", unit="cases")

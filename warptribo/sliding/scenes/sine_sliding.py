@@ -176,15 +176,17 @@ def simulate(p: Params, ctx=None, device: str = "cpu", quiet_series: bool = Fals
     w = 2 * math.pi * v / lam
     Es = complex(material.plane_strain(w, p.poisson))
     p_mean = st["p_mean"]
+    p_last = sc.pressure()
+    patch_frac = patch_fraction(p_last)
     out = {
         "mu_hysteresis": st["mu_hysteresis"],
         "mu_total": st["mu_total"],
         "mu_hysteresis_force_ratio": st["mu_hysteresis_force_ratio"],
         "contact_fraction": st["contact_fraction"],
-        "contact_fraction_refined": refined_contact_fraction(sc.pressure()),
-        "contact_patches": len(contact_patches(sc.pressure())),
-        "patch_fraction": patch_fraction(sc.pressure()),
-        "steps_per_patch_passage": patch_fraction(sc.pressure()) * p.steps_per_period,
+        "contact_fraction_refined": refined_contact_fraction(p_last),
+        "contact_patches": len(contact_patches(p_last)),
+        "patch_fraction": patch_frac,
+        "steps_per_patch_passage": patch_frac * p.steps_per_period,
         "mean_penetration_um": st["penetration"] * 1e6,
         "mean_pressure_MPa": p_mean * 1e-6,
         "steady_state_reached": bool(run.steady_state_reached),
