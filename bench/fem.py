@@ -59,19 +59,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from warptribo.fem import (BlockSpec, FESliding, HyperelasticLaw, Motion, SineSurface, SolverOptions,  # noqa: E402
                            ViscoHyperelastic, period_mean)
 from warptribo.materials import epdm_like  # noqa: E402
+from warptribo.sliding.scenes.fe_cases import graded_column  # noqa: E402
 
 LAM, AMP, HEIGHT, P, V = 100e-6, 4e-6, 500e-6, 1e6, 10e-3
 
 
 def vertical_mesh(h_top: float, height: float = HEIGHT, ratio: float = 1.25) -> tuple[int, float]:
     """(ny, grading) with the top element height h_top and a growth ratio near ``ratio``."""
-    ny = max(2, int(math.ceil(math.log(1 + height * (ratio - 1) / h_top) / math.log(ratio))))
-    lo, hi = 1.0, 10.0
-    for _ in range(200):                       # q with h_top (q^ny - 1)/(q - 1) = height
-        q = 0.5 * (lo + hi)
-        s = ny if q == 1 else (q ** ny - 1) / (q - 1)
-        lo, hi = (q, hi) if h_top * s < height else (lo, q)
-    return ny, q ** (ny - 1)
+    return graded_column(height, h_top, ratio)
 
 
 def run(nx: int, args, steps_per_period: int | None = None) -> dict:

@@ -189,18 +189,28 @@ def test_contact_patches_and_their_load_weighted_width():
     assert patch_fraction(np.ones(4)) == 1.0
 
 
-def test_halfspace_cases_take_enough_steps_for_narrow_patches():
+def test_halfspace_cases_take_enough_steps_for_narrow_patches(monkeypatch):
     """Table 4.1 A+B at 25 C on the half-space (256 points): three contact patches of about 2.4 %
     of the cell, so 144 steps per period let a patch pass a point in under 4 steps; the energy
     balance is then 6 % off and mu 8 % low. steps_per_contact = 12 runs the case again on
     ceil(12 / patch fraction) steps: the passage takes >= 12 steps, the dissipated power matches
-    the friction power within 1.5 % and mu rises by more than 5 %."""
+    the friction power within 1.5 % and mu rises by more than 5 %. The steady-state solver (whose
+    answer does not depend on the marcher's steps) runs once per case, not again for the rerun."""
     from warptribo.sliding.scenes import sine_cases as sc
+    from warptribo.sliding import steady_state as ssmod
 
+    calls = []
+    real = ssmod.steady_state
+
+    def counted(*a, **k):
+        calls.append(1)
+        return real(*a, **k)
+
+    monkeypatch.setattr(ssmod, "steady_state", counted)
     out = {}
     for spc in (12, 0):
         p = sc.Params(case="table41", fits=["storage"], temperatures_C=[25.0], only=["storage_T25C_A+B"],
-                      points_per_min_wavelength=16, steps_per_contact=spc)
+                      points_per_min_wavelength=16, steps_per_contact=spc, steady_state_check=True)
         label, kw, pub = sc.selected_cases(p)[0]
         out[spc], _ = sc.halfspace_case(p, kw, pub, "cpu")
     on, off = out[12], out[0]
@@ -210,3 +220,4 @@ def test_halfspace_cases_take_enough_steps_for_narrow_patches():
     assert on["steps_per_period_raised_from"] == 144 and on["steps_per_patch_passage"] >= 12
     assert abs(on["power_ratio"] - 1) < 0.015
     assert on["mu_total"] > 1.05 * off["mu_total"]
+    assert len(calls) == 2 and on["mu_steady_state_solver"] == off["mu_steady_state_solver"] > 0

@@ -23,6 +23,7 @@ Public API::
     mesh = block_mesh(BlockSpec(width=..., height=..., nx=..., ny=..., grading=...))
     mesh.vertices (n, 2), mesh.quads (m, 4, counter-clockwise), mesh.x_nodes, mesh.y_nodes
     graded_coordinates(length, n, ratio)   # 0 .. length, n cells, last/first cell ratio
+    geometric_ratio(length, first, n)      # the per-cell ratio that fills length from a first cell
 """
 
 from __future__ import annotations
@@ -96,6 +97,24 @@ def graded_coordinates(length: float, n: int, ratio: float) -> np.ndarray:
     h = q ** np.arange(n)
     x = np.concatenate([[0.0], np.cumsum(h)])
     return x * (length / x[-1])
+
+
+def geometric_ratio(length: float, first: float, n: int, hi: float | None = None) -> float:
+    """The ratio ``q >= 1`` of ``n`` cells in geometric progression that start with ``first`` [m]
+    and fill ``length`` [m]: ``first (q^n - 1) / (q - 1) = length``, by bisection on ``[1, hi]``
+    (``hi`` doubled from 2 until it brackets the root when not given)."""
+    def filled(q):
+        return first * (n if q == 1 else (q ** n - 1) / (q - 1))
+
+    lo = 1.0
+    if hi is None:
+        hi = 2.0
+        while filled(hi) < length:
+            hi *= 2
+    for _ in range(200):
+        q = 0.5 * (lo + hi)
+        lo, hi = (q, hi) if filled(q) < length else (lo, q)
+    return 0.5 * (lo + hi)
 
 
 def _x_coordinates(spec: BlockSpec) -> np.ndarray:

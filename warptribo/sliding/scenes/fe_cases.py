@@ -111,27 +111,11 @@ def graded_column(height: float, h_top: float, growth: float) -> tuple[int, floa
     if growth <= 1.0 + 1e-12:
         ny = max(1, int(round(height / h_top)))
         return ny, 1.0
+    from ...fem.mesh import geometric_ratio
+
     ny = max(2, int(math.ceil(math.log(1 + height * (growth - 1) / h_top) / math.log(growth))))
     q = geometric_ratio(height, h_top, ny, hi=growth)
     return ny, float(q ** (ny - 1))
-
-
-def geometric_ratio(length: float, first: float, n: int, hi: Optional[float] = None) -> float:
-    """The ratio ``q >= 1`` of ``n`` cells in geometric progression that start with ``first`` [m]
-    and fill ``length`` [m]: ``first (q^n - 1) / (q - 1) = length``, by bisection on ``[1, hi]``
-    (``hi`` doubled from 2 until it brackets the root when not given)."""
-    def filled(q):
-        return first * (n if q == 1 else (q ** n - 1) / (q - 1))
-
-    lo = 1.0
-    if hi is None:
-        hi = 2.0
-        while filled(hi) < length:
-            hi *= 2
-    for _ in range(200):
-        q = 0.5 * (lo + hi)
-        lo, hi = (q, hi) if filled(q) < length else (lo, q)
-    return 0.5 * (lo + hi)
 
 
 def fe_material(prony, opts: FEOptions):
@@ -549,7 +533,9 @@ def cylinder_path(opts: CylinderFEOptions, a: float):
 def side_grading_for(side: float, h: float, n: int) -> float:
     """Outermost / first cell width ratio ``q^(n-1)`` of ``n`` cells in geometric progression
     (ratio ``q`` per cell) that fill ``side`` [m] starting with a cell of width ``h`` [m]:
-    ``side = h (q^n - 1) / (q - 1)`` (:func:`geometric_ratio`; 1 when ``n h >= side``)."""
+    ``side = h (q^n - 1) / (q - 1)`` (:func:`warptribo.fem.mesh.geometric_ratio`; 1 when ``n h >= side``)."""
+    from ...fem.mesh import geometric_ratio
+
     if n <= 1 or n * h >= side:
         return 1.0
     return float(geometric_ratio(side, h, n) ** (n - 1))

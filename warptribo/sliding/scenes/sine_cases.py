@@ -195,9 +195,12 @@ def halfspace_case(p: Params, kw: dict, pub: dict, device: str) -> tuple[dict, l
     raised_from = None
     if p.steps_per_contact and 0 < s["patch_fraction"] < 1 and s["steps_per_patch_passage"] < p.steps_per_contact:
         # narrow patches (several per cell, or a glassy contact): each step would move the contact
-        # edges by a large part of a patch; run the case again on enough steps
+        # edges by a large part of a patch; run the case again on enough steps (the steady-state
+        # solver's answer does not depend on the marcher's steps: kept from the first run)
         raised_from, spp = spp, int(math.ceil(p.steps_per_contact / s["patch_fraction"]))
-        s = simulate(dataclasses.replace(sp, steps_per_period=spp), None, device=device)
+        ss = {k: v for k, v in s.items() if "steady_state_solver" in k}
+        s = simulate(dataclasses.replace(sp, steps_per_period=spp, steady_state_check=False), None, device=device)
+        s.update(ss)
     wall = time.perf_counter() - t0
     res = {"mu_hysteresis": s["mu_hysteresis"], "mu_total": s["mu_total"],
            "contact_fraction": s["contact_fraction"], "mean_penetration_um": s["mean_penetration_um"],
