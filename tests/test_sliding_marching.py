@@ -195,7 +195,9 @@ def test_halfspace_cases_take_enough_steps_for_narrow_patches(monkeypatch):
     balance is then 6 % off and mu 8 % low. steps_per_contact = 12 runs the case again on
     ceil(12 / patch fraction) steps: the passage takes >= 12 steps, the dissipated power matches
     the friction power within 1.5 % and mu rises by more than 5 %. The steady-state solver (whose
-    answer does not depend on the marcher's steps) runs once per case, not again for the rerun."""
+    answer does not depend on the marcher's steps) runs once per case, not again for the rerun.
+    The FE block's steps of the case come from the load-weighted patch width (12 per passage),
+    not from the total contact."""
     from warptribo.sliding.scenes import sine_cases as sc
     from warptribo.sliding import steady_state as ssmod
 
@@ -221,3 +223,12 @@ def test_halfspace_cases_take_enough_steps_for_narrow_patches(monkeypatch):
     assert abs(on["power_ratio"] - 1) < 0.015
     assert on["mu_total"] > 1.05 * off["mu_total"]
     assert len(calls) == 2 and on["mu_steady_state_solver"] == off["mu_steady_state_solver"] > 0
+    # the FE steps of the case follow the patch, not the total contact (2.2x wider here)
+    from warptribo.sliding.scenes.fe_cases import steps_per_period
+
+    pf = sc.passage_fraction(on)
+    assert pf == on["patch_fraction"] and on["contact_fraction"] > 2 * pf
+    fe_steps = steps_per_period(sc.Params(model="fe"), 100e-6, 100e-6 / 9, pf)
+    assert fe_steps == math.ceil(12 / pf) and fe_steps * pf >= 12
+    single = {"contact_fraction": 0.1, "patch_fraction": 0.0977, "contact_patches": 1}
+    assert sc.passage_fraction(single) == 0.1          # one patch: the period-mean contact

@@ -408,10 +408,10 @@ class SineFEOptions(FEOptions):
                                          doc="FE: time steps while the surface slides one shortest wavelength "
                                              "(4-4096)")
     fe_steps_per_contact: int = param(12, lo=0, hi=4096,
-                                      doc="FE: least time steps while the contact passes a point of the rubber; the "
-                                          "steps per period are raised to it from the half-space's contact fraction "
-                                          "(0: off; fewer than ~10 and the contact edges jump from node to node: "
-                                          "energy balance off, mu drifting)")
+                                      doc="FE: least time steps while a contact patch passes a point of the rubber; "
+                                          "the steps per period are raised to it from the half-space's contact "
+                                          "(its patch width for several patches per cell; 0: off; fewer than ~10 and "
+                                          "the contact edges jump from node to node: energy balance off, mu drifting)")
     fe_geometry: str = param("cell", choices=("cell", "block"),
                              doc="FE: cell = one periodic cell of the case on the thesis' block height (the interior "
                                  "of a long block); block = the thesis' whole block with free sides (fe_block_width_um; "
@@ -439,8 +439,9 @@ def sine_block(opts: SineFEOptions, cell: float, lam_min: float, height: float):
 
 def steps_per_period(opts: SineFEOptions, cell: float, lam_min: float, contact_fraction: Optional[float]) -> int:
     """Time steps per period of a sine case: ``fe_steps_per_wavelength`` per shortest wavelength
-    ``lam_min`` over the cell ``cell`` [m], raised so that the contact (``contact_fraction`` of the
-    cell, e.g. the half-space's answer of the same case) passes a point of the rubber in at least
+    ``lam_min`` over the cell ``cell`` [m], raised so that a contact patch (``contact_fraction`` of
+    the cell wide, e.g. from the half-space's answer of the same case:
+    :func:`.sine_cases.passage_fraction`) passes a point of the rubber in at least
     ``fe_steps_per_contact`` steps."""
     spp = max(4, int(round(opts.fe_steps_per_wavelength * cell / lam_min)))
     if opts.fe_steps_per_contact and contact_fraction and 0 < contact_fraction < 1:

@@ -220,6 +220,16 @@ def halfspace_case(p: Params, kw: dict, pub: dict, device: str) -> tuple[dict, l
     return res, row
 
 
+def passage_fraction(hs: dict) -> float:
+    """The part of the cell a point of the rubber spends in contact on one pass through a patch,
+    from a half-space answer ``hs`` (:func:`halfspace_case`): the period-mean contact fraction
+    for one patch per cell, the load-weighted mean patch width (``patch_fraction``) for several
+    (the total contact of A+B's three patches would overstate each patch's width 2.2x)."""
+    if hs.get("contact_patches", 1) > 1 and hs.get("patch_fraction"):
+        return float(hs["patch_fraction"])
+    return float(hs["contact_fraction"])
+
+
 def run(p: Params, ctx) -> dict:
     cases = selected_cases(p)
     if p.model == "fe":
@@ -260,7 +270,7 @@ def run_fe(p: Params, ctx, cases) -> dict:
     height = THESIS_HEIGHT_UM[p.case]
     for i, (label, kw, pub) in enumerate(cases):
         hs, _ = halfspace_case(p, kw, pub, ctx.device)
-        cf = hs["contact_fraction"]
+        cf = passage_fraction(hs)
         fe = fe_cases.run_sine_case(p, kw, height, label=label, index=i, ctx=ctx, series=steps, device=ctx.device,
                                     contact_fraction=cf)
         if p.fe_mesh_check:
