@@ -29,8 +29,10 @@ advances time by ``dt`` (inertia neglected) and solves the equilibrium at the en
 
 Newton converges when ``|R_r| <= rtol * F_ref`` with ``F_ref`` the larger of the norms of
 the contact forces, the reactions and the prescribed load (and a floor ``1e-9 E h_top``),
-and the largest pressure error ``K M^-1 R_p`` is below 1e-7 of the largest pressure (or has
-stopped falling below 1e-4: its round-off floor for tiny deformations). A step that does
+and the largest pressure error ``K M^-1 R_p`` is below ``pressure_rtol`` (1e-6) of the largest
+pressure (or has stopped falling below 1e-4: its round-off floor for tiny deformations). (On
+Table 4.1 B, 6,912 dofs, 1e-7 instead of 1e-6 changes mu by 3e-14 relative and costs 24 % more
+factorisations; 1e-5 changes it by 3e-11.) A step that does
 not converge raises :class:`~warptribo.errors.SimulationError` with the step number, the
 iteration and the residual (:class:`.sliding.FESliding` first halves the step, up to six
 times).
@@ -70,6 +72,9 @@ class SolverOptions:
 
     rtol: float = param(1e-9, lo=0.0, lo_open=True, hi=1e-2,
                         doc="Newton tolerance: residual norm / force scale (dimensionless)")
+    pressure_rtol: float = param(1e-6, lo=0.0, lo_open=True, hi=1e-2,
+                                 doc="Newton tolerance of the mixed pressure: largest pressure error K M^-1 R_p / "
+                                     "largest pressure (dimensionless)")
     max_newton: int = param(40, lo=1, hi=10000, doc="most Newton iterations per solve")
     line_search: bool = param(True, doc="backtracking (Armijo) line search on the residual norm")
     linear_solver: str = param("auto", choices=("auto", "scipy", "warp"),
@@ -732,12 +737,12 @@ class BlockModel:
                 raise SimulationError(f"step {self.step_count + 1}: the residual is not finite at Newton iteration "
                                       f"{it} (an element inverted?); use smaller steps")
             rel = state["norm"] / state["ref"]
-            # converged: force residual below rtol and pressure error below 1e-7 of the largest
+            # converged: force residual below rtol and pressure error below pressure_rtol of the largest
             # pressure, or (round-off floor of the K/G-amplified pressure error, reached for tiny
             # deformations) below 1e-4 and no longer falling
             pe = state["p_err"]
             converged = state["force_norm"] <= opts.rtol * state["ref"] and (
-                pe <= max(1e-7, opts.rtol) or (pe <= 1e-4 and pe >= 0.5 * p_err_prev))
+                pe <= max(opts.pressure_rtol, opts.rtol) or (pe <= 1e-4 and pe >= 0.5 * p_err_prev))
             p_err_prev = pe
             if c is not None and (converged or early < 20):
                 # between iterations: add penetrating nodes, release nodes in tension once the force
