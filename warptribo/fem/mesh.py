@@ -101,20 +101,23 @@ def graded_coordinates(length: float, n: int, ratio: float) -> np.ndarray:
 
 def geometric_ratio(length: float, first: float, n: int, hi: float | None = None) -> float:
     """The ratio ``q >= 1`` of ``n`` cells in geometric progression that start with ``first`` [m]
-    and fill ``length`` [m]: ``first (q^n - 1) / (q - 1) = length``, by bisection on ``[1, hi]``
-    (``hi`` doubled from 2 until it brackets the root when not given)."""
-    def filled(q):
-        return first * (n if q == 1 else (q ** n - 1) / (q - 1))
+    and fill ``length`` [m]: the root of ``first (q^n - 1) / (q - 1) = length`` on ``[1, hi]``
+    (scipy's Brent solver; ``hi`` doubled from 2 until it brackets the root when not given);
+    1 when ``n`` cells of ``first`` already fill ``length``."""
+    from scipy.optimize import brentq
 
-    lo = 1.0
+    def excess(q):
+        return first * (n if q == 1 else (q ** n - 1) / (q - 1)) - length
+
+    if excess(1.0) >= 0:
+        return 1.0
     if hi is None:
         hi = 2.0
-        while filled(hi) < length:
+        while excess(hi) < 0:
             hi *= 2
-    for _ in range(200):
-        q = 0.5 * (lo + hi)
-        lo, hi = (q, hi) if filled(q) < length else (lo, q)
-    return 0.5 * (lo + hi)
+    if excess(hi) <= 0:
+        return float(hi)
+    return float(brentq(excess, 1.0, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps))
 
 
 def _x_coordinates(spec: BlockSpec) -> np.ndarray:
