@@ -20,12 +20,11 @@ time-step error). When mu is not monotone in the mesh, no order is claimed and t
 finest mesh's error is estimated by its difference from the next coarser one.
 
 Measured on this CPU (2 cores, no other job running; nx = 32 / 64 / 128, 4352 / 10240 /
-23552 dofs): 9.5 / 22.7 / 89 s per period, mu 0.015827 / 0.015660 / 0.015699 (not
-monotone; nx = 64 differs by 0.25 % and nx = 32 by 0.82 % from nx = 128), 6.0 / 6.2 / 8.9
-Newton iterations per step; about 12 minutes for ``--nx 32 64 128``. (With another job on
-the second core nx = 32 took 13.1 s and nx = 64 66 s per period, same mu.) The time step, on the
-same CPU with an FE job on the second core: nx = 64 on 32 / 64 / 128 steps per period gives mu
-0.015660 / 0.015686 / 0.015704 (47.9 and 78.4 s per period for 64 and 128 steps), so its
+23552 dofs): 7.3 / 18.5 / 64 s per period, mu 0.015827 / 0.015660 / 0.015699 (not
+monotone; nx = 64 differs by 0.25 % and nx = 32 by 0.82 % from nx = 128), 6.0 / 6.0 / 8.0
+Newton iterations per step; under 5 minutes for ``--nx 32 64 128``. The time step
+(``--dt-check``): nx = 64 on 32 / 64 / 128 steps per period gives mu
+0.015660 / 0.015686 / 0.015704, so its
 32-step value lies 0.28 % below the 128-step one; nx = 32 on 32 / 64 steps gives 0.015827 /
 0.015580 (its contact, 16 % of the cell, passes a point in 5 steps at 32 steps per period).
 Energy balance (dashpot / viscous overstress) at nx = 64: +1.3 % / -1.3 % on 64 steps, +0.43 %
