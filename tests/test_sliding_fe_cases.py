@@ -72,12 +72,16 @@ def test_load_is_the_prescribed_mean_pressure(full_contact):
 def test_energy_balance_converges_in_the_time_step(full_contact):
     """Dashpot dissipation over friction power F_x v in the last period: within 1.5 % of 1 at 16
     steps per period (measured 1.0075; 1.0014 at 32 steps: the residual is the time-step error of
-    the dissipation, docs/fem.md) and closer to 1 than on the mesh check's 8 steps (1.048)."""
+    the dissipation, docs/fem.md) and closer to 1 than on the mesh check's 8 steps (1.048), whose
+    miss over 2 % the case's warnings name."""
     _, s = full_contact
     r = s[CASE]
     eb, eb_coarse = r["energy_balance"], r["mesh_check"]["energy_balance_coarse"]
     assert abs(eb - 1) <= 0.015, eb
     assert abs(eb - 1) < abs(eb_coarse - 1), (eb, eb_coarse)
+    # a miss over 2 % is flagged in the case's warnings (the coarse run), a smaller one is not
+    assert not any("energy balance" in w for w in r["warnings"])
+    assert sum("energy balance" in w for w in r["mesh_check"]["coarse_warnings"]) == 1
     # the periodic cell of a nearly incompressible bonded block cannot sink: no work of the
     # normal load on creep goes into the balance (measured 5e-8 of the friction power)
     assert abs(r["normal_power_ratio"]) <= 1e-3
@@ -273,3 +277,29 @@ def test_cylinder_plate_side_columns_are_bounded_for_a_narrow_contact():
     q = g ** (1 / 19)
     assert 0.01 * (q ** 20 - 1) / (q - 1) == pytest.approx(1.0, rel=1e-12)
     assert side_grading_for(1.0, 0.1, 10) == 1.0
+
+
+def test_energy_warning_threshold():
+    """energy_warning: None within 2 % of a balanced period (and for no friction power), a
+    message naming the balance beyond it, either side."""
+    from warptribo.sliding.scenes.fe_cases import energy_warning
+
+    assert energy_warning(1.0) is None and energy_warning(1.019) is None and energy_warning(None) is None
+    for eb in (0.972, 1.05):
+        w = energy_warning(eb)
+        assert w is not None and f"{eb:.3f}" in w and "2%" in w
+
+
+def test_case_warnings_go_to_stderr_unless_quiet(capsys):
+    """report_warnings: each warning of an FE case on stderr with the case label; nothing when
+    the run is quiet."""
+    from types import SimpleNamespace
+
+    from warptribo.sliding.scenes.fe_cases import energy_warning, report_warnings
+
+    res = {"warnings": [energy_warning(1.05)]}
+    report_warnings(SimpleNamespace(quiet=False), "storage_T25C_B", res)
+    err = capsys.readouterr().err
+    assert err.count("warptribo: warning: storage_T25C_B (FE): energy balance 1.050") == 1
+    report_warnings(SimpleNamespace(quiet=True), "storage_T25C_B", res)
+    assert capsys.readouterr().err == ""

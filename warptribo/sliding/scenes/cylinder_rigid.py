@@ -287,6 +287,7 @@ def _fe_speed(p: Params, ctx, m, R: float, v: float, i: int, series, steps, row:
            dict(load=row["load_N_per_m"], halfwidth=row["contact_halfwidth_um"] * 1e-6))
     fe = fe_cases.run_cylinder_speed(p, m, R, H, v, **ctl, label=label, index=i, ctx=ctx, series=steps,
                                      device=ctx.device)
+    fe_cases.report_warnings(ctx, label, fe)
     if p.fe_mesh_check:
         coarse = dataclasses.replace(p, fe_elements_per_halfwidth=max(2, p.fe_elements_per_halfwidth // 2),
                                      fe_steps_per_halfwidth=max(2, p.fe_steps_per_halfwidth // 2))

@@ -35,6 +35,7 @@ series, the snapshots so far) stays in the results folder.
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass
 from typing import Optional
@@ -341,6 +342,28 @@ def run_case(fe, motion, period_s: float, steps_per_period: int, opts: FEOptions
     return fe_result(fe, run, steps_per_period, time.perf_counter() - t_start)
 
 
+ENERGY_WARN = 0.02      # relative miss of the energy balance that adds a warning to an FE case
+
+
+def energy_warning(energy_balance: Optional[float], tol: float = ENERGY_WARN) -> Optional[str]:
+    """A warning when the dissipated power of a steady period (dashpots + interface) misses the
+    friction power by more than ``tol``: in a steady state they are equal, so the miss measures
+    the discretisation error (mostly the time step at narrow contacts); None otherwise."""
+    if energy_balance is None or abs(energy_balance - 1) <= tol:
+        return None
+    return (f"energy balance {energy_balance:.3f} (dissipation / friction power): off by more than "
+            f"{tol:.0%}; mu may carry a time-step or mesh error of that order: rerun on more steps per "
+            "period or a finer mesh to check")
+
+
+def report_warnings(ctx, label: str, result: dict) -> None:
+    """The warnings of one FE case on stderr (unless the run is quiet); they stay in the summary."""
+    if ctx is None or ctx.quiet:
+        return
+    for w in result.get("warnings", []):
+        print(f"warptribo: warning: {label} (FE): {w}", file=sys.stderr)
+
+
 def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
     """The summary of one FE case (SI inside; units in the names)."""
     m = run.means[-1]
@@ -353,6 +376,10 @@ def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
     # zero under a prescribed penetration): not part of the friction power
     normal_power = m["N"] * (rows[-1].penetration - d0) / (rows[-1].t - t0)
     b = fe.block
+    energy = (m["dissipation"] + m["interface_power"]) / fp if fp > 0 else None
+    warnings = list(s["warnings"])
+    if run.steady and energy_warning(energy):
+        warnings.append(energy_warning(energy))
     return {
         "mu": m["mu"], "mu_h": m["mu_h"], "mu_reaction": m["mu_reaction"],
         "contact_fraction": m["contact_fraction"],
@@ -360,7 +387,7 @@ def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
         "penetration_note": "lowest point of the rigid surface below the undeformed top of the block",
         "mean_pressure_MPa": m["p_mean"] * 1e-6,
         "normal_force_N_per_m": m["N"],
-        "energy_balance": (m["dissipation"] + m["interface_power"]) / fp if fp > 0 else None,
+        "energy_balance": energy,
         "viscous_power_ratio": (m["viscous_power"] + m["interface_power"]) / fp if fp > 0 else None,
         "dissipation_W_m": m["dissipation"], "friction_power_W_m": fp, "interface_power_W_m": m["interface_power"],
         "normal_power_W_m": normal_power, "normal_power_ratio": normal_power / fp if fp > 0 else None,
@@ -377,7 +404,7 @@ def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
                  "top_element_height_um": fe.model.h_top * 1e6,
                  "element_width_um": fe.model.mesh.min_element_width * 1e6,
                  "dofs": s["dofs"], "pressure_dofs": s["pressure_dofs"]},
-        "warnings": s["warnings"],
+        "warnings": warnings,
     }
 
 
@@ -393,7 +420,8 @@ def mesh_check(fine: dict, coarse: dict) -> dict:
             "contact_fraction_coarse": coarse["contact_fraction"],
             "penetration_coarse_um": coarse["penetration_um"],
             "penetration_rel_change": rel(fine["penetration_um"], coarse["penetration_um"]),
-            "coarse_mesh": coarse["mesh"], "coarse_wall_s": coarse["wall_s"]}
+            "coarse_mesh": coarse["mesh"], "coarse_wall_s": coarse["wall_s"],
+            "coarse_warnings": coarse["warnings"]}
 
 
 # ------------------------------------------------------------------------------ the sine cases
