@@ -378,8 +378,9 @@ def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
     b = fe.block
     energy = (m["dissipation"] + m["interface_power"]) / fp if fp > 0 else None
     warnings = list(s["warnings"])
-    if run.steady and energy_warning(energy):
-        warnings.append(energy_warning(energy))
+    energy_note = energy_warning(energy) if run.steady else None
+    if energy_note:
+        warnings.append(energy_note)
     return {
         "mu": m["mu"], "mu_h": m["mu_h"], "mu_reaction": m["mu_reaction"],
         "contact_fraction": m["contact_fraction"],
