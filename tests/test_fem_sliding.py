@@ -222,17 +222,40 @@ def test_warp_linear_solver_matches_scipy():
 
 def test_pressure_tolerance_is_met_and_does_not_move_mu():
     """The Newton test on the mixed pressure (``pressure_rtol``): every converged step of a
-    partial-contact slide has its largest pressure error below the tolerance (measured 5e-7 and
-    8e-10; the round-off floor clause does not act here), and tightening the default 1e-6 to 1e-9
-    changes the period-mean mu by less than 1e-9 relative (measured 1e-11; on Table 4.1 B 3e-14
-    for 1e-7) while costing more Newton iterations (50 against 44)."""
+    partial-contact slide has its largest pressure error below the tolerance (measured 4e-6 and
+    8e-10), and tightening the default 1e-4 to 1e-9 changes the period-mean mu by less than
+    1e-8 relative (measured 1.1e-10) while costing more Newton iterations (50 against 43)."""
     out = {}
-    for tol in (1e-6, 1e-9):
+    for tol in (1e-4, 1e-9):
         fe = _fe(12, 4, 0.05e6, solver=SolverOptions(pressure_rtol=tol))
         fe.press(2, 1e-6)
         rows = fe.slide(Motion(speed=V), T, 8)
         assert all(r.pressure_error <= tol for r in rows)
         out[tol] = (period_mean(rows), sum(r.newton for r in rows))
-    (m6, n6), (m9, n9) = out[1e-6], out[1e-9]
-    assert abs(m9["mu"] / m6["mu"] - 1) < 1e-9
+    (m6, n6), (m9, n9) = out[1e-4], out[1e-9]
+    assert abs(m9["mu"] / m6["mu"] - 1) < 1e-8
     assert n9 > n6
+
+
+def test_carried_contact_set_saves_iterations_not_accuracy():
+    """A sliding step that moves the surface by a top-node spacing or more starts from the
+    last active set carried with the surface (``SolverOptions.carry_contact``): the same
+    converged steps (mu and penetration to 1e-8 relative; measured 1e-10) in fewer Newton
+    iterations (measured 92 against 112 at 4 node spacings per step); a step shorter than
+    a node spacing keeps the last set, so the iteration counts there are the same."""
+    # 24 Q2 elements: 48 top-node spacings per wavelength; (duration, steps) of the slide
+    for duration, steps, fewer in ((T, 12, True), (T / 8, 8, False)):    # 4 / 0.75 spacings per step
+        out = {}
+        for carry in (False, True):
+            fe = _fe(24, 4, 0.02e6, solver=SolverOptions(carry_contact=carry))
+            fe.press(2, 1e-6)
+            out[carry] = fe.slide(Motion(speed=V), duration, steps)
+        kept, carried = out[False], out[True]
+        for a, b in zip(kept, carried):
+            assert abs(a.mu / b.mu - 1) <= 1e-8
+            assert abs(a.penetration / b.penetration - 1) <= 1e-8
+        n_kept, n_carried = sum(r.newton for r in kept), sum(r.newton for r in carried)
+        if fewer:
+            assert n_carried < 0.9 * n_kept
+        else:
+            assert n_carried == n_kept

@@ -8,7 +8,9 @@ advances time by ``dt`` (inertia neglected) and solves the equilibrium at the en
 1. the Maxwell history ``H`` is formed for the step (:data:`.fem_kernels.history_kernel`),
    so the step is a hyperelastic problem with the consistent tangent ``gamma C0 + C_vol``;
 2. predictor: the last state, or its linear extrapolation in time (steps of comparable
-   length), with the active contact nodes put on the moved surface;
+   length), with the active contact nodes put on the moved surface; a sliding step that moves
+   the surface by a top-node spacing or more carries the last active set with it
+   (:meth:`BlockModel._carried_active`); nodes the predictor pushes into the surface join;
 3. Newton iterations with a backtracking (Armijo) line search on the force residual. The
    mixed pressure is condensed element by element,
    ``(K_uu + K B^T M^-1 B) du = -(R_u + K B^T M^-1 R_p)``, ``dp = K M^-1 (B du + R_p)``
@@ -29,10 +31,13 @@ advances time by ``dt`` (inertia neglected) and solves the equilibrium at the en
 
 Newton converges when ``|R_r| <= rtol * F_ref`` with ``F_ref`` the larger of the norms of
 the contact forces, the reactions and the prescribed load (and a floor ``1e-9 E h_top``),
-and the largest pressure error ``K M^-1 R_p`` is below ``pressure_rtol`` (1e-6) of the largest
-pressure (or has stopped falling below 1e-4: its round-off floor for tiny deformations). (On
-Table 4.1 B, 6,912 dofs, 1e-7 instead of 1e-6 changes mu by 3e-14 relative and costs 24 % more
-factorisations; 1e-5 changes it by 3e-11.) A step that does
+and the largest pressure error ``K M^-1 R_p`` is below ``pressure_rtol`` (1e-4) of the largest
+pressure (or has stopped falling below 1e-4: its round-off floor for tiny deformations). The
+pressure error is the bulk modulus times the error of the volume constraint, so 1e-4 of a
+1 MPa pressure is a volumetric strain error of 1e-4 MPa / K (about 2e-11 for the glassy
+rubber); the force residual holds the equilibrium. (On Table 4.1 B, 6,912 dofs: 1e-4 takes
+3.68 factorisations per step, 1e-6 4.17 and 1e-7 a quarter more than 1e-6; against 1e-6 the
+period-mean mu moves by 5e-11 relative, and by at most 3e-9 at any step.) A step that does
 not converge raises :class:`~warptribo.errors.SimulationError` with the step number, the
 iteration and the residual (:class:`.sliding.FESliding` first halves the step, up to six
 times).
@@ -72,7 +77,7 @@ class SolverOptions:
 
     rtol: float = param(1e-9, lo=0.0, lo_open=True, hi=1e-2,
                         doc="Newton tolerance: residual norm / force scale (dimensionless)")
-    pressure_rtol: float = param(1e-6, lo=0.0, lo_open=True, hi=1e-2,
+    pressure_rtol: float = param(1e-4, lo=0.0, lo_open=True, hi=1e-2,
                                  doc="Newton tolerance of the mixed pressure: largest pressure error K M^-1 R_p / "
                                      "largest pressure (dimensionless)")
     max_newton: int = param(40, lo=1, hi=10000, doc="most Newton iterations per solve")
@@ -93,6 +98,9 @@ class SolverOptions:
     predictor: str = param("extrapolate", choices=("extrapolate", "none"),
                            doc="first Newton iterate of a step: linear extrapolation in time of the last two states "
                                "(steps of comparable length), or the last state")
+    carry_contact: bool = param(True, doc="a sliding step that moves the surface by a top-node spacing or more starts "
+                                          "from the last active set carried with the surface (else from the last set; "
+                                          "penetrating nodes are added either way)")
     time_integration: str = param("quadratic", choices=("quadratic", "linear"),
                                   doc="Maxwell-arm recurrence: S0_iso quadratic in time through three states "
                                       "(third order; linear after a step 4 times longer or shorter than the last) "
@@ -315,6 +323,7 @@ class BlockModel:
         X = self.disc.node_positions[nodes, 0]
         self.contact = NodeContact(surface, nodes, X, self.spec.height, w[nodes], self.h_top,
                                    options or ContactOptions())
+        self._top_spacing = float(np.median(np.diff(np.sort(X)))) if X.size > 1 else math.inf
         return self.contact
 
     # -- evaluation ---------------------------------------------------------------------
@@ -657,6 +666,8 @@ class BlockModel:
             u, p, d, state, its, changes, _ = self._newton(u, p, d, active, ctl, E_step)
             return u, p, d, state, its, changes, active, 0.0
         tol_g = c.options.gap_tol * self.h_top
+        if predictor == "extrapolate" and self.options.carry_contact and self.s != c.prev_s:
+            active = self._carried_active(u)
         self._snap(u, d, active)
         xy = self._contact_xy(u)
         g = c.surface_y(xy[:, 0], self.s, d)[0] - xy[:, 1]
@@ -670,6 +681,27 @@ class BlockModel:
         cs = state["cs"]
         gap_err = float(max(-cs.gap[~active].min(), 0.0)) if (~active).any() else 0.0
         return u, p, d, state, its, changes, active, gap_err
+
+    def _carried_active(self, u) -> np.ndarray:
+        """The last active set carried with the sliding surface, when the surface moved by at
+        least one top-node spacing since the last step: a node is predicted in contact when its
+        coordinate along the surface, ``xi = x - s`` at the predicted position, falls where the
+        last converged contact was (the nearest of the last step's nodes in ``xi``; periodic
+        cells modulo the width). With smaller steps the last set is kept: rounding a shift of
+        part of a node spacing to whole nodes mispredicts the rear edge every other step (Table
+        4.1 B, 0.5 node spacings per step: 4.4 factorisations per step carried, 4.2 kept; A+B,
+        1.2 spacings: 3.75 carried, about 4.2 kept)."""
+        c = self.contact
+        ds = self.s - c.prev_s
+        if not c.active.any() or abs(ds) < self._top_spacing:
+            return c.active.copy()
+        xi_old = c.prev_xy[:, 0] - c.prev_s
+        xi_new = self.disc.node_positions[c.nodes, 0] + u[c.nodes, 0] - self.s
+        o = np.argsort(xi_old)
+        ind = c.active[o].astype(float)
+        if self.spec.periodic:
+            return np.interp(xi_new, xi_old[o], ind, period=self.spec.width) >= 0.5
+        return np.interp(xi_new, xi_old[o], ind, left=0.0, right=0.0) >= 0.5
 
     @staticmethod
     def _free_penetration(state, active) -> float:
