@@ -689,8 +689,8 @@ class BlockModel:
         last converged contact was (the nearest of the last step's nodes in ``xi``; periodic
         cells modulo the width). With smaller steps the last set is kept: rounding a shift of
         part of a node spacing to whole nodes mispredicts the rear edge every other step (Table
-        4.1 B, 0.5 node spacings per step: 4.4 factorisations per step carried, 4.2 kept; A+B,
-        1.2 spacings: 3.75 carried, about 4.2 kept)."""
+        4.1 B, 0.5 node spacings per step, pressure tolerance 1e-6: 4.4 factorisations per step
+        carried, 4.2 kept; A+B, 1.2 spacings, 1e-4: 3.8 carried, 4.25 kept)."""
         c = self.contact
         ds = self.s - c.prev_s
         if not c.active.any() or abs(ds) < self._top_spacing:
