@@ -20,25 +20,32 @@ time-step error). When mu is not monotone in the mesh, no order is claimed and t
 finest mesh's error is estimated by its difference from the next coarser one.
 
 Measured on this CPU (2 cores, no other job running; nx = 32 / 64 / 128, 4352 / 10240 /
-23552 dofs): 7.3 / 18.5 / 64 s per period, mu 0.015827 / 0.015660 / 0.015699 (not
-monotone; nx = 64 differs by 0.25 % and nx = 32 by 0.82 % from nx = 128), 6.0 / 6.0 / 8.0
+23552 dofs): 5.3 / 15.2 / 58 s per period, mu 0.015827 / 0.015660 / 0.015699 (not
+monotone; nx = 64 differs by 0.25 % and nx = 32 by 0.82 % from nx = 128), 5.0 / 5.0 / 7.0
 Newton iterations per step; under 5 minutes for ``--nx 32 64 128``. The time step
 (``--dt-check``): nx = 64 on 32 / 64 / 128 steps per period gives mu
-0.015660 / 0.015686 / 0.015704, so its
-32-step value lies 0.28 % below the 128-step one; nx = 32 on 32 / 64 steps gives 0.015827 /
-0.015580 (its contact, 16 % of the cell, passes a point in 5 steps at 32 steps per period).
-Energy balance (dashpot / viscous overstress) at nx = 64: +1.3 % / -1.3 % on 64 steps, +0.43 %
-/ -0.41 % on 128.
+0.015660 / 0.015686 / 0.015704 (15.2 / 20.2 / 47 s per period), so its 32-step value lies
+0.28 % below the 128-step one; nx = 32 on 32 / 64 steps gives 0.015827 / 0.015580 (its
+contact, 16 % of the cell, passes a point in 5 steps at 32 steps per period). Energy balance
+(dashpot / viscous overstress) at nx = 64: +3.9 % / -4.3 % on 32 steps, +1.3 % / -1.3 % on 64,
++0.43 % / -0.41 % on 128.
 
     python bench/fem.py                    # nx = 16 32 64 (a few minutes on this CPU)
     python bench/fem.py --nx 16 32 64 128  # adds the 0.4 um node spacing
     python bench/fem.py --nx 32 --dt-check # and nx = 32 on 64 steps: the time-step error
+    python bench/fem.py --device cuda                 # element kernels on the GPU, SuperLU on its host
     python bench/fem.py --device cuda --solver warp   # the device path (warp.fem + warp.sparse)
     python bench/fem.py --compare cuda               # the device path against the CPU reference
 
 ``--compare DEVICE`` runs a small sine case (press, a few sliding steps) with the default
 CPU path (element assembly, SuperLU) and with the warp path on DEVICE and prints the largest
-differences of mu and penetration and the wall time per step of each.
+differences of mu and penetration and the wall time per step of each. Measured on one NVIDIA
+H100 80GB (warp-lang 1.20.1; the CPU row on that machine's host; both include the first-use
+kernel compilation): mu and penetration agree to 1.3e-14 / 1.0e-13, 2.7 s per step on the GPU
+(19,020 Krylov iterations in 30 Newton iterations) against 0.62 s on the host. ``--device cuda
+--solver warp`` on the bench case (nu = 0.4999) stops: the diagonally preconditioned CG reaches
+a relative residual of 0.12 in 50,000 iterations (bench/fem_device_solvers.py times the GPU
+direct solvers instead).
 
 Prints a table; never a pass/fail test.
 """

@@ -83,7 +83,9 @@ class SolverOptions:
     max_newton: int = param(40, lo=1, hi=10000, doc="most Newton iterations per solve")
     line_search: bool = param(True, doc="backtracking (Armijo) line search on the residual norm")
     linear_solver: str = param("auto", choices=("auto", "scipy", "warp"),
-                               doc="auto: scipy (SuperLU) on the CPU, warp (Krylov on the device) on CUDA")
+                               doc="scipy: SuperLU on the host (element assembly on the device); warp: Krylov with a "
+                                   "diagonal preconditioner on the device (stalls for nu -> 1/2); auto: scipy on every "
+                                   "device (faster on an H100 too: docs/fem.md)")
     reuse_factorisation: bool = param(False, doc="keep the last LU factorisation as the GMRES preconditioner of "
                                                   "the next systems (scipy); refactorised when GMRES needs > 8 iterations")
     krylov_rtol: float = param(1e-11, lo=0.0, lo_open=True, hi=1e-3,
@@ -202,7 +204,9 @@ class BlockModel:
     def _make_linear_solver(self):
         choice = self.options.linear_solver
         if choice == "auto":
-            choice = "scipy" if self.device.is_cpu else "warp"
+            # measured on an H100: the diagonally preconditioned Krylov path is 4x slower than the
+            # host factorisation at nu = 0.45 and does not converge at 0.4999 (docs/fem.md)
+            choice = "scipy"
         self.linear_choice = choice
         if choice == "scipy":
             return ScipySolver(reuse=self.options.reuse_factorisation, rtol=self.options.krylov_rtol)
