@@ -7,7 +7,7 @@ Main run: ``sine_pressures`` ci restricted to its 5 MPa case (sine 1 x 200 um, 1
 synthetic EPDM, full contact: A/lambda = 0.005, strains ~1e-3, so large-strain FE and the
 small-strain half-space describe the same physics). The FE cell is one wavelength wide and the
 thesis' 2 mm high (9-node elements, 8 per wavelength, 16 steps per period); the mesh check reruns
-it on 4 elements and 8 steps. The half-space runs on 64 points, 64 steps per period (-0.14 %
+it on 4 elements and 8 steps, the time check on 8 elements and 32 steps. The half-space runs on 64 points, 64 steps per period (-0.14 %
 from the full-contact closed form on this case).
 """
 
@@ -29,7 +29,7 @@ pytestmark = pytest.mark.xdist_group("sliding_fe_cases")
 CASE = "1x200_p5MPa"
 P_MPA = 5.0
 FULL = {"model": "fe", "only": [CASE], "fe_elements_per_wavelength": 8, "fe_steps_per_wavelength": 16,
-        "fe_mesh_check": True, "steps_per_period_min": 64}
+        "fe_mesh_check": True, "fe_time_check": True, "steps_per_period_min": 64}
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +55,24 @@ def test_full_contact_fe_agrees_with_the_halfspace(full_contact):
     assert abs(r["mesh_check"]["mu_rel_change"]) <= 0.02
     assert r["mesh"]["nx"] == 8 and r["mesh"]["height_um"] == pytest.approx(2000.0)
     assert r["mesh_check"]["coarse_mesh"]["nx"] == 4
+
+
+def test_time_check_doubles_the_steps_and_the_error_shrinks(full_contact):
+    """``fe_time_check``: the same mesh on 32 steps per period. The time-step error of the FE at 16
+    steps (budget above: -0.57 %) is what the check reports: mu changes by less than 1.5 % and
+    in the direction that brings the FE to within 0.5 % of the half-space (16 steps: +0.73 %;
+    the half-space itself lies 0.14 % below the closed form), and the energy balance of the
+    refined run lies closer to 1 (second-order dissipation, docs/fem.md)."""
+    _, s = full_contact
+    r = s[CASE]
+    tc = r["time_check"]
+    assert tc["steps_per_period_2x"] == 2 * r["steps_per_period"]
+    assert tc["mu_rel_change"] == pytest.approx(tc["mu_2x_steps"] / r["mu"] - 1, rel=1e-12)
+    assert abs(tc["mu_rel_change"]) <= 0.015, tc
+    fine_vs_hs = tc["mu_2x_steps"] / r["mu_halfspace"] - 1
+    assert abs(fine_vs_hs) <= 0.005 and abs(fine_vs_hs) < abs(r["mu_fe_over_halfspace"] - 1), (fine_vs_hs, r)
+    assert abs(tc["energy_balance_2x_steps"] - 1) < abs(r["energy_balance"] - 1), tc
+    assert tc["contact_fraction_2x_steps"] == 1.0
 
 
 def test_load_is_the_prescribed_mean_pressure(full_contact):
@@ -238,6 +256,27 @@ def test_steps_per_period_keep_a_narrow_contact_resolved_in_time():
         assert steps_per_period(p, lam, lam, cf) == 32
     off = Params(model="fe", fe_steps_per_contact=0)
     assert steps_per_period(off, lam, lam, 0.0976) == 32
+
+
+def test_time_check_options_double_every_step_count():
+    """``fe_time_check`` reruns on twice the steps: the sine options double the steps per
+    wavelength and the least steps per contact passage (so the Table 4.1 B rule gives 2 x 123 =
+    246 and a full contact 64), the cylinder's the steps per half-width; nothing else changes."""
+    import dataclasses
+
+    from warptribo.sliding.scenes.cylinder_rigid import Params as CylParams
+    from warptribo.sliding.scenes.fe_cases import steps_per_period
+    from warptribo.sliding.scenes.table41_fits import Params
+
+    p = Params(model="fe")
+    q = p.time_refined()
+    lam = 100e-6 / 9
+    assert steps_per_period(q, lam, lam, 0.0976) == 2 * steps_per_period(p, lam, lam, 0.0976) == 246
+    assert steps_per_period(q, lam, lam, 1.0) == 64
+    assert dataclasses.replace(q, fe_steps_per_wavelength=32, fe_steps_per_contact=12) == p
+    c = CylParams(model="fe")
+    assert c.time_refined().fe_steps_per_halfwidth == 2 * c.fe_steps_per_halfwidth
+    assert dataclasses.replace(c.time_refined(), fe_steps_per_halfwidth=c.fe_steps_per_halfwidth) == c
 
 
 def test_cylinder_plate_side_columns_are_bounded_for_a_narrow_contact():

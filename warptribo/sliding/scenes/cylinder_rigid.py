@@ -294,6 +294,10 @@ def _fe_speed(p: Params, ctx, m, R: float, v: float, i: int, series, steps, row:
         c = fe_cases.run_cylinder_speed(coarse, m, R, H, v, **ctl, label=f"{label} (mesh check)", index=i,
                                         device=ctx.device, view=False)
         fe["mesh_check"] = fe_cases.mesh_check(fe, c)
+    if p.fe_time_check:
+        t = fe_cases.run_cylinder_speed(p.time_refined(), m, R, H, v, **ctl, label=f"{label} (time check)", index=i,
+                                        device=ctx.device, view=False)
+        fe["time_check"] = fe_cases.time_check(fe, t)
     fe["mu_over_tan_delta"] = fe["mu"] / row["tan_delta"] if row["tan_delta"] else None
     series.append([v, row["f_Hz"], fe["mu"], row["mu_hysteresis"], row["tan_delta"],
                    fe["contact_halfwidth_um"] * 1e-6, fe["normal_force_N_per_m"],

@@ -25,7 +25,10 @@ thesis set it up (Chapter 4.3) and reports the half-space answer beside it:
   iterations, cut-backs, gap error, mesh, wall time; every step in the series ``fe_steps``; the mesh and its deformed snapshots in the
   viewer's ``fem_mesh`` layout under ``/arrays/fe/<case>`` (:class:`MeshSnapshots`);
 * ``fe_mesh_check``: the case again on a mesh half as fine (and half the steps per period),
-  the relative change of mu as the mesh-convergence estimate.
+  the relative change of mu as the mesh-convergence estimate;
+* ``fe_time_check``: the case again on the same mesh with twice the steps per period
+  (:meth:`SineFEOptions.time_refined`, :meth:`CylinderFEOptions.time_refined`), the relative
+  change of mu as the time-step estimate (the run's own error for a first-order-or-better step).
 
 A step that does not converge after the FE solver's step halvings raises
 :class:`~warptribo.errors.SimulationError` naming the case; what was written before (the
@@ -94,6 +97,10 @@ class FEOptions:
     fe_mesh_check: bool = param(False,
                                 doc="FE: rerun each case on a mesh half as fine (half the steps per period) and report "
                                     "the relative change of mu, a mesh-convergence estimate")
+
+    fe_time_check: bool = param(False,
+                                doc="FE: rerun each case on the same mesh with twice the steps per period and report "
+                                    "the relative change of mu, a time-step convergence estimate")
 
     def check_fe(self) -> None:
         """Cross-field checks of the FE options (after ``validate``)."""
@@ -425,6 +432,20 @@ def mesh_check(fine: dict, coarse: dict) -> dict:
             "coarse_warnings": coarse["warnings"]}
 
 
+def time_check(run: dict, finer: dict) -> dict:
+    """The time-step estimate: the relative change of mu (energy balance, contact fraction,
+    penetration beside) from the run to the same case on twice the steps per period."""
+    def rel(a, b):
+        return a / b - 1 if b else None
+
+    return {"mu_2x_steps": finer["mu"], "mu_rel_change": rel(finer["mu"], run["mu"]),
+            "energy_balance_2x_steps": finer["energy_balance"],
+            "steps_per_period_2x": finer["steps_per_period"],
+            "contact_fraction_2x_steps": finer["contact_fraction"],
+            "penetration_rel_change": rel(finer["penetration_um"], run["penetration_um"]),
+            "wall_s_2x_steps": finer["wall_s"], "warnings_2x_steps": finer["warnings"]}
+
+
 # ------------------------------------------------------------------------------ the sine cases
 @dataclass(frozen=True)
 class SineFEOptions(FEOptions):
@@ -450,6 +471,14 @@ class SineFEOptions(FEOptions):
     fe_height_um: Optional[float] = param(None, lo=1.0, hi=1e6, units="um",
                                           doc="FE: block height (None: the thesis' - 2 mm for the sines, 500 um for "
                                               "the Table 4.1 cell)")
+
+    def time_refined(self):
+        """The same options on twice the steps per period (``fe_time_check``): both the steps per
+        wavelength and the least steps per contact passage doubled."""
+        import dataclasses
+
+        return dataclasses.replace(self, fe_steps_per_wavelength=2 * self.fe_steps_per_wavelength,
+                                   fe_steps_per_contact=2 * self.fe_steps_per_contact)
 
 
 def sine_block(opts: SineFEOptions, cell: float, lam_min: float, height: float):
@@ -536,6 +565,12 @@ class CylinderFEOptions(FEOptions):
                                    doc="FE: most element columns on each side of the fine zone; where "
                                        "fe_side_grading would need more (a contact much narrower than the plate), "
                                        "the side cells grow faster, still starting at the fine zone's width")
+
+    def time_refined(self):
+        """The same options on twice the steps per half-width (``fe_time_check``)."""
+        import dataclasses
+
+        return dataclasses.replace(self, fe_steps_per_halfwidth=2 * self.fe_steps_per_halfwidth)
 
 
 def cylinder_halfwidth(radius: float, penetration: float, height: float) -> float:

@@ -279,6 +279,10 @@ def run_fe(p: Params, ctx, cases) -> dict:
             c = fe_cases.run_sine_case(coarse, kw, height, label=f"{label} (mesh check)", index=i, device=ctx.device,
                                        view=False, contact_fraction=cf)
             fe["mesh_check"] = fe_cases.mesh_check(fe, c)
+        if p.fe_time_check:
+            t = fe_cases.run_sine_case(p.time_refined(), kw, height, label=f"{label} (time check)", index=i,
+                                       device=ctx.device, view=False, contact_fraction=cf)
+            fe["time_check"] = fe_cases.time_check(fe, t)
         fe_cases.report_warnings(ctx, label, fe)
         res = {"model": "fe", **fe, "mu_halfspace": hs["mu_total"],
                "mu_fe_over_halfspace": fe["mu"] / hs["mu_total"] if hs["mu_total"] else None,
