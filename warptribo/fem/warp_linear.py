@@ -10,8 +10,11 @@ set; a few entries per top node) and uploaded. Differences from the scipy path: 
 tangent keeps its diagonal (stick) term only, so Newton converges more slowly with an
 interface friction coefficient.
 
-Only the CPU has been available to run this path (tests/test_fem_sliding.py checks it
-against scipy on the CPU); on CUDA the same code runs with the device arrays.
+tests/test_fem_sliding.py checks this path against scipy on the CPU; on one H100
+(``bench/fem.py --compare cuda``) it gives the same mu and penetration to round-off. The
+Krylov solvers carry a diagonal preconditioner only: at nu = 0.4999 the condensed tangent is
+too ill-conditioned for them (the bench case stops with a SimulationError), which is why
+``linear_solver="auto"`` takes scipy on every device.
 """
 
 from __future__ import annotations
