@@ -69,20 +69,16 @@ def build(nx: int):
 
 
 def host(A, b) -> tuple[float, float]:
-    from warptribo.fem.linsolve import ScipySolver
+    """SuperLU with ScipySolver's options (their copy where warptribo cannot be imported: a
+    machine without warp-lang, ``--from-npz``)."""
+    try:
+        from warptribo.fem.linsolve import ScipySolver
 
-    kw = ScipySolver.ORDERINGS["MMD_AT_PLUS_A"]
+        kw = ScipySolver.ORDERINGS["MMD_AT_PLUS_A"]
+    except ImportError:
+        kw = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 1e-6, "options": {"SymmetricMode": True}}
     t = time.perf_counter()
     lu = sla.splu(A.tocsc(), **kw)
-    t = time.perf_counter() - t
-    x = lu.solve(b)
-    return t, float(np.linalg.norm(A @ x - b) / np.linalg.norm(b))
-
-
-def host_standalone(A, b) -> tuple[float, float]:
-    """The same options without importing warptribo (a machine without warp-lang)."""
-    t = time.perf_counter()
-    lu = sla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-6, options={"SymmetricMode": True})
     t = time.perf_counter() - t
     x = lu.solve(b)
     return t, float(np.linalg.norm(A @ x - b) / np.linalg.norm(b))
@@ -133,14 +129,13 @@ def main(argv=None) -> int:
             z = np.load(Path(args.from_npz) / f"K{nx}.npz")
             A = sp.csr_matrix((z["data"], z["indices"], z["indptr"]), shape=tuple(z["shape"]))
             b = z["b"][:, 0] if z["b"].ndim == 2 else z["b"]
-            t, r = host_standalone(A, b)
         else:
             A, b = build(nx)
             if args.save_npz:
                 Path(args.save_npz).mkdir(parents=True, exist_ok=True)
                 np.savez_compressed(Path(args.save_npz) / f"K{nx}.npz", data=A.data, indices=A.indices,
                                     indptr=A.indptr, shape=A.shape, b=b)
-            t, r = host(A, b)
+        t, r = host(A, b)
         print(f"nx {nx}: {A.shape[0]} unknowns, {A.nnz} nonzeros, asymmetry "
               f"{abs(A - A.T).max() / abs(A).max():.1e}", flush=True)
         print(f"  {'host SuperLU':16s} {t:8.3f} s   residual {r:.1e}", flush=True)

@@ -416,18 +416,20 @@ def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
     }
 
 
+def _rel(a: float, b: float) -> float | None:
+    """``a / b - 1``, None where ``b`` is zero (the relative change of a check)."""
+    return a / b - 1 if b else None
+
+
 def mesh_check(fine: dict, coarse: dict) -> dict:
     """The mesh-convergence estimate: the relative change of mu (and contact fraction,
     penetration) from the coarse to the fine mesh."""
-    def rel(a, b):
-        return a / b - 1 if b else None
-
-    return {"mu_coarse": coarse["mu"], "mu_rel_change": rel(fine["mu"], coarse["mu"]),
+    return {"mu_coarse": coarse["mu"], "mu_rel_change": _rel(fine["mu"], coarse["mu"]),
             "energy_balance_coarse": coarse["energy_balance"],
             "steps_per_period_coarse": coarse["steps_per_period"],
             "contact_fraction_coarse": coarse["contact_fraction"],
             "penetration_coarse_um": coarse["penetration_um"],
-            "penetration_rel_change": rel(fine["penetration_um"], coarse["penetration_um"]),
+            "penetration_rel_change": _rel(fine["penetration_um"], coarse["penetration_um"]),
             "coarse_mesh": coarse["mesh"], "coarse_wall_s": coarse["wall_s"],
             "coarse_warnings": coarse["warnings"]}
 
@@ -435,14 +437,11 @@ def mesh_check(fine: dict, coarse: dict) -> dict:
 def time_check(run: dict, finer: dict) -> dict:
     """The time-step estimate: the relative change of mu (energy balance, contact fraction,
     penetration beside) from the run to the same case on twice the steps per period."""
-    def rel(a, b):
-        return a / b - 1 if b else None
-
-    return {"mu_2x_steps": finer["mu"], "mu_rel_change": rel(finer["mu"], run["mu"]),
+    return {"mu_2x_steps": finer["mu"], "mu_rel_change": _rel(finer["mu"], run["mu"]),
             "energy_balance_2x_steps": finer["energy_balance"],
             "steps_per_period_2x": finer["steps_per_period"],
             "contact_fraction_2x_steps": finer["contact_fraction"],
-            "penetration_rel_change": rel(finer["penetration_um"], run["penetration_um"]),
+            "penetration_rel_change": _rel(finer["penetration_um"], run["penetration_um"]),
             "wall_s_2x_steps": finer["wall_s"], "warnings_2x_steps": finer["warnings"]}
 
 
