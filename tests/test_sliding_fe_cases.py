@@ -83,8 +83,18 @@ def test_load_is_the_prescribed_mean_pressure(full_contact):
     assert abs(r["mean_pressure_MPa"] / P_MPA - 1) <= 1e-9
     assert abs(r["halfspace"]["mean_pressure_MPa"] / P_MPA - 1) <= 1e-9
     assert r["normal_force_N_per_m"] == pytest.approx(P_MPA * 1e6 * 200e-6, rel=1e-9)
-    # full contact on a sine of amplitude 1 um: the crest sits deeper than the amplitude below the top
-    assert 1.0 < r["penetration_um"] < 1.2
+    # full contact on a sine of amplitude A = 1 um: the block keeps its volume up to its
+    # compression under the mean pressure, so the mean of the rigid surface lies p H / M below
+    # the undeformed top (uniaxial strain of the periodic cell, constrained modulus
+    # M = K + 4 G / 3 between the relaxed and glassy G: 3e-4 apart, K >> G) and its crest A
+    # deeper: penetration = A + p H / M. Measured: the compression part 0.19 % below (0.0026973
+    # vs 0.0027025 um); the 1 % tolerance on it is 3e-5 um, 3e-5 of the penetration.
+    from warptribo.fem import HyperelasticLaw, ViscoHyperelastic
+    from warptribo.fitting.catalogue import resolve_material
+
+    mat = ViscoHyperelastic.from_prony(resolve_material("epdm_like", None), HyperelasticLaw(poisson=0.4999))
+    compression_um = P_MPA * 1e6 * 2e-3 / (mat.K + 4 * mat.G0 * mat.e_inf / 3) * 1e6
+    assert r["penetration_um"] - 1.0 == pytest.approx(compression_um, rel=0.01), (r["penetration_um"], compression_um)
 
 
 def test_energy_balance_converges_in_the_time_step(full_contact):
