@@ -30,6 +30,12 @@ contact, 16 % of the cell, passes a point in 5 steps at 32 steps per period). En
 (dashpot / viscous overstress) at nx = 64: +3.9 % / -4.3 % on 32 steps, +1.3 % / -1.3 % on 64,
 +0.43 % / -0.41 % on 128.
 
+Measured on one NVIDIA H100 80GB (warp-lang 1.20.1; ``--device cuda --nx 32 64 128
+--max-periods 3``: element kernels on the GPU, SuperLU on the host): 6.28 / 16.63 / 53.06 s
+per period, the same mu, contact and penetration to six digits; that host's CPU alone
+(``--device cpu``) 6.52 / 17.14 / 59.22 s. The host factorisation is most of a period on the
+GPU too (docs/fem.md, Speed), so the GPU gains 3-10 % and nx = 64 stays above 10 s.
+
     python bench/fem.py                    # nx = 16 32 64 (a few minutes on this CPU)
     python bench/fem.py --nx 16 32 64 128  # adds the 0.4 um node spacing
     python bench/fem.py --nx 32 --dt-check # and nx = 32 on 64 steps: the time-step error
