@@ -89,11 +89,11 @@ def test_load_is_the_prescribed_mean_pressure(full_contact):
     # M = K + 4 G / 3 between the relaxed and glassy G: 3e-4 apart, K >> G) and its crest A
     # deeper: penetration = A + p H / M. Measured: the compression part 0.19 % below (0.0026973
     # vs 0.0027025 um); the 1 % tolerance on it is 3e-5 um, 3e-5 of the penetration.
-    from warptribo.fem import HyperelasticLaw, ViscoHyperelastic
     from warptribo.fitting.catalogue import resolve_material
+    from warptribo.sliding.scenes.fe_cases import FEOptions, fe_material
 
-    mat = ViscoHyperelastic.from_prony(resolve_material("epdm_like", None), HyperelasticLaw(poisson=0.4999))
-    compression_um = P_MPA * 1e6 * 2e-3 / (mat.K + 4 * mat.G0 * mat.e_inf / 3) * 1e6
+    mat = fe_material(resolve_material("epdm_like", None), FEOptions())   # the scene's rubber
+    compression_um = P_MPA * 1e6 * r["mesh"]["height_um"] / (mat.K + 4 * mat.G0 * mat.e_inf / 3)
     assert r["penetration_um"] - 1.0 == pytest.approx(compression_um, rel=0.01), (r["penetration_um"], compression_um)
 
 
