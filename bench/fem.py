@@ -99,7 +99,12 @@ def run(nx: int, args, steps_per_period: int | None = None) -> dict:
             break
     m = means[-1]
     s = fe.summary()
-    return {"nx": nx, "ny": ny, "dofs": s["dofs"], "wall": walls[-1], "periods": len(means),
+    lin = fe.model.linear
+    solver = fe.model.linear_choice
+    if hasattr(lin, "timing") and s["factorisations"]:
+        solver += (f" ({1e3 * lin.timing['factor'] / s['factorisations']:.1f} ms per factorisation, "
+                   f"{s['fallbacks']} to SuperLU)")
+    return {"nx": nx, "ny": ny, "dofs": s["dofs"], "wall": walls[-1], "periods": len(means), "solver": solver,
             "newton": m["newton_per_step"], "mu": m["mu"], "cf": m["contact_fraction"], "pen": m["penetration"],
             "energy": m["dissipation"] / m["friction_power"] - 1,
             "energy_visc": m["viscous_power"] / m["friction_power"] - 1, "steady": len(means) < args.max_periods}
@@ -135,7 +140,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--nx", type=int, nargs="+", default=[16, 32, 64])
     ap.add_argument("--device", default="cpu")
-    ap.add_argument("--solver", choices=("auto", "scipy", "warp"), default="auto")
+    ap.add_argument("--solver", choices=("auto", "scipy", "layered", "warp"), default="auto")
     ap.add_argument("--reuse", action="store_true", help="reuse the LU factorisation as GMRES preconditioner")
     ap.add_argument("--steps-per-period", type=int, default=32)
     ap.add_argument("--press-steps", type=int, default=6)
@@ -161,7 +166,7 @@ def main(argv=None) -> int:
               f"{r['newton']:4.1f} Newton/step  mu {r['mu']:.6f}  contact {r['cf']:.4f}  "
               f"penetration {r['pen'] * 1e6:.4f} um  energy dashpot {r['energy']:+.2e} viscous {r['energy_visc']:+.2e}"
               f"  periods {r['periods']}"
-              f"{'' if r['steady'] else ' (not steady)'}", flush=True)
+              f"{'' if r['steady'] else ' (not steady)'}  solver {r['solver']}", flush=True)
     mu = np.array([r["mu"] for r in rows])
     if len(rows) >= 3 and (mu[-3] - mu[-2]) * (mu[-2] - mu[-1]) <= 0:
         print("mu is not monotone in the mesh (not yet asymptotic): no observed order; the error of the finest "

@@ -65,7 +65,7 @@ def build(nx: int):
     finally:
         linsolve.ScipySolver.solve = orig
     b = saved["b"]
-    return saved["A"], (b[:, 0] if b.ndim == 2 else b)
+    return saved["A"], (b[:, 0] if b.ndim == 2 else b), fe.model._red_y
 
 
 def host(A, b) -> tuple[float, float]:
@@ -84,7 +84,21 @@ def host(A, b) -> tuple[float, float]:
     return t, float(np.linalg.norm(A @ x - b) / np.linalg.norm(b))
 
 
-def device_rows(A, b) -> list[str]:
+def layered(A, b, key, backend: str) -> tuple[float, float, str]:
+    """warptribo.fem.layered_lu on ``backend``: (seconds of the third factorisation + solve,
+    relative residual, level sizes)."""
+    from warptribo.fem.layered_lu import LayeredLU
+
+    s = LayeredLU(key, backend=backend)
+    for _ in range(3):
+        t = time.perf_counter()
+        x = s.solve(A, b)
+        t = time.perf_counter() - t
+    sz = s.structure.sizes
+    return t, float(np.linalg.norm(A @ x - b) / np.linalg.norm(b)), f"{sz.size} levels of up to {sz.max()}"
+
+
+def device_rows(A, b, key=None) -> list[str]:
     try:
         import cupy as cp
         import cupyx.scipy.sparse as csp
@@ -109,6 +123,13 @@ def device_rows(A, b) -> list[str]:
             out.append(f"  {name:16s} {t:8.3f} s   residual {float(cp.linalg.norm(Ad @ xd - bd)) / nb:.1e}")
         except Exception as exc:
             out.append(f"  {name:16s} failed: {type(exc).__name__}: {str(exc)[:160]}")
+    if key is not None:
+        try:
+            t, r, lv = layered(A, b, key, "cupy")
+            out.append(f"  {'layered LU cupy':16s} {t:8.3f} s   residual {r:.1e}   ({lv}; factorisation, solve "
+                       "and the host residual check)")
+        except Exception as exc:
+            out.append(f"  {'layered LU cupy':16s} failed: {type(exc).__name__}: {str(exc)[:160]}")
     try:
         t = time.perf_counter()
         cla.spilu(Ad)
@@ -129,17 +150,24 @@ def main(argv=None) -> int:
             z = np.load(Path(args.from_npz) / f"K{nx}.npz")
             A = sp.csr_matrix((z["data"], z["indices"], z["indptr"]), shape=tuple(z["shape"]))
             b = z["b"][:, 0] if z["b"].ndim == 2 else z["b"]
+            key = z["y"] if "y" in z else None
         else:
-            A, b = build(nx)
+            A, b, key = build(nx)
             if args.save_npz:
                 Path(args.save_npz).mkdir(parents=True, exist_ok=True)
                 np.savez_compressed(Path(args.save_npz) / f"K{nx}.npz", data=A.data, indices=A.indices,
-                                    indptr=A.indptr, shape=A.shape, b=b)
+                                    indptr=A.indptr, shape=A.shape, b=b, y=key)
         t, r = host(A, b)
         print(f"nx {nx}: {A.shape[0]} unknowns, {A.nnz} nonzeros, asymmetry "
               f"{abs(A - A.T).max() / abs(A).max():.1e}", flush=True)
         print(f"  {'host SuperLU':16s} {t:8.3f} s   residual {r:.1e}", flush=True)
-        for line in device_rows(A, b):
+        if key is not None:
+            try:
+                t, r, lv = layered(A, b, key, "numpy")
+                print(f"  {'layered LU host':16s} {t:8.3f} s   residual {r:.1e}   ({lv}; LAPACK)", flush=True)
+            except ImportError:
+                pass
+        for line in device_rows(A, b, key):
             print(line, flush=True)
     return 0
 

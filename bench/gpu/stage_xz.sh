@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Stage warp-lang for a GPU machine without a package index, in TWO transfers: the wheel's
-# files less its examples and tests, as one xz-compressed tar (~102 MB for warp 1.19), split into
-# .gpu/p (63 MB, with stash.sh) and .gpu/q (the rest, with install.sh and the trimesh wheel).
+# files less its examples and tests, as one xz-compressed tar (~102 MB for warp 1.19 and 1.20), split into
+# .gpu/p (58 MB, with stash.sh; a call carries at most 64 MB with the working tree) and .gpu/q (the rest, with install.sh and the trimesh wheel).
 # Optional extra paths (e.g. a run directory to resume, up to ~22 MB compressed) ride along in
 # .gpu/q as extra.tar.xz and are unpacked into the project root by install.sh:
 #   bash bench/gpu/stage_xz.sh [PATH ...]          (from the project root; downloads the wheel once into .gpu/dl)
@@ -11,7 +11,7 @@
 set -euo pipefail
 cd "$(git rev-parse --show-toplevel)"
 grep -qx '/.gpu/' .git/info/exclude 2>/dev/null || printf '\n/.gpu/\n' >> .git/info/exclude
-ver="${WARP_VERSION:-1.19.0}"; py="${GPU_PYTHON:-3.12}"      # the GPU machine's Python
+ver="${WARP_VERSION:-1.20.1}"; py="${GPU_PYTHON:-3.12}"      # the GPU machine's Python
 mkdir -p .gpu/dl
 whl=$(ls .gpu/dl/warp_lang-"$ver"-*.whl 2>/dev/null | head -1 || true)
 if [ -z "$whl" ]; then
@@ -24,7 +24,7 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 mkdir "$tmp/site"; (cd "$tmp/site" && unzip -q "$OLDPWD/$whl" && rm -rf warp/examples warp/tests)
 tar cf - -C "$tmp/site" . | xz -T2 -6 > "$tmp/site.tar.xz"
 rm -rf .gpu/p .gpu/q; mkdir -p .gpu/p .gpu/q
-split -b 63000000 -d "$tmp/site.tar.xz" "$tmp/part."
+split -b 58000000 -d "$tmp/site.tar.xz" "$tmp/part."
 mv "$tmp/part.00" .gpu/p/part.a; mv "$tmp/part.01" .gpu/q/part.b
 python3 -m pip download -q --no-deps --only-binary=:all: -d .gpu/q trimesh
 [ $# -gt 0 ] && tar cf - "$@" | xz -T2 -3 > .gpu/q/extra.tar.xz

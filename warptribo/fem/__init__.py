@@ -22,6 +22,8 @@ Modules (one concept each):
 * :mod:`.discretisation` — spaces, quadrature, fields, warp.fem assembly;
 * :mod:`.element_assembly` — condensed element tangents (a Warp kernel; the CPU path);
 * :mod:`.linsolve` — scipy SuperLU (CPU) and warp.optim Krylov (device) solvers;
+* :mod:`.layered_lu` — block-tridiagonal LU over the mesh layers (CuPy on CUDA: the GPU's
+  direct solver);
 * :mod:`.warp_linear` — the Newton direction with warp.sparse on the device;
 * :mod:`.rigid` — :class:`SineSurface`, :class:`CylinderSurface`, :class:`FlatSurface`;
 * :mod:`.contact` — :class:`ContactOptions`, the node-to-rigid active-set contact;

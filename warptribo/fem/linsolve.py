@@ -10,8 +10,10 @@
   ``warp.optim.linear`` with a block-Jacobi (diagonal) preconditioner. Iterative solvers
   converge slowly for nearly incompressible rubber (the condensed ``K/G`` term dominates);
   the scipy path is the reference.
+* ``layered`` (:mod:`.layered_lu`, CuPy on CUDA, LAPACK on the CPU): a direct
+  block-tridiagonal LU over the mesh layers with dense blocks, the GPU's direct solver.
 
-Both report the iterations (``LinearStats``).
+All report their counts (``LinearStats``).
 """
 
 from __future__ import annotations
@@ -41,10 +43,13 @@ class LinearStats:
     factorisations: int = 0
     solves: int = 0
     krylov_iterations: int = 0
+    refinements: int = 0      # iterative refinements with the same factors (layered LU)
+    fallbacks: int = 0        # systems handed to SuperLU after the layered LU missed its residual
 
     def as_dict(self) -> dict:
         return {"factorisations": self.factorisations, "linear_solves": self.solves,
-                "krylov_iterations": self.krylov_iterations}
+                "krylov_iterations": self.krylov_iterations, "refinements": self.refinements,
+                "fallbacks": self.fallbacks}
 
 
 class ScipySolver:

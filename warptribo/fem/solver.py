@@ -82,10 +82,11 @@ class SolverOptions:
                                      "largest pressure (dimensionless)")
     max_newton: int = param(40, lo=1, hi=10000, doc="most Newton iterations per solve")
     line_search: bool = param(True, doc="backtracking (Armijo) line search on the residual norm")
-    linear_solver: str = param("auto", choices=("auto", "scipy", "warp"),
-                               doc="scipy: SuperLU on the host (element assembly on the device); warp: Krylov with a "
-                                   "diagonal preconditioner on the device (stalls for nu -> 1/2); auto: scipy on every "
-                                   "device (faster on an H100 too: docs/fem.md)")
+    linear_solver: str = param("auto", choices=("auto", "scipy", "layered", "warp"),
+                               doc="scipy: SuperLU on the host (element assembly on the device); layered: block-"
+                                   "tridiagonal LU over the mesh layers on the model's device (CuPy on CUDA, LAPACK "
+                                   "on the CPU; fem.layered_lu); warp: Krylov with a diagonal preconditioner on the "
+                                   "device (stalls for nu -> 1/2); auto: layered on CUDA with CuPy, else scipy")
     reuse_factorisation: bool = param(False, doc="keep the last LU factorisation as the GMRES preconditioner of "
                                                   "the next systems (scipy); refactorised when GMRES needs > 8 iterations")
     krylov_rtol: float = param(1e-11, lo=0.0, lo_open=True, hi=1e-3,
@@ -183,9 +184,10 @@ class BlockModel:
         self.linear = self._make_linear_solver()
         self.assembly = self.options.assembly
         if self.assembly == "auto":
-            self.assembly = "element" if self.linear_choice == "scipy" else "fem"
-        if self.assembly == "element" and self.linear_choice != "scipy":
-            raise InputError("assembly: 'element' builds a host (scipy) matrix; use it with linear_solver='scipy'")
+            self.assembly = "element" if self.linear_choice in ("scipy", "layered") else "fem"
+        if self.assembly == "element" and self.linear_choice not in ("scipy", "layered"):
+            raise InputError("assembly: 'element' builds a host (scipy) matrix; use it with linear_solver='scipy' "
+                             "or 'layered'")
         self.elem = None
         if self.assembly == "element":
             from .element_assembly import ElementAssembly
@@ -204,12 +206,23 @@ class BlockModel:
     def _make_linear_solver(self):
         choice = self.options.linear_solver
         if choice == "auto":
-            # measured on an H100: the diagonally preconditioned Krylov path is 4x slower than the
-            # host factorisation at nu = 0.45 and does not converge at 0.4999 (docs/fem.md)
+            # measured on an H100 (docs/fem.md, Speed): the layered LU on the GPU beats the host's
+            # SuperLU; the diagonally preconditioned Krylov path is 4x slower than SuperLU at
+            # nu = 0.45 and does not converge at 0.4999. On the CPU SuperLU is the faster.
             choice = "scipy"
+            if not self.device.is_cpu:
+                from .layered_lu import cupy_usable
+
+                if cupy_usable():
+                    choice = "layered"
         self.linear_choice = choice
         if choice == "scipy":
             return ScipySolver(reuse=self.options.reuse_factorisation, rtol=self.options.krylov_rtol)
+        if choice == "layered":
+            from .layered_lu import LayeredLU
+
+            return LayeredLU(self._red_y, backend="numpy" if self.device.is_cpu else "cupy",
+                             device_ordinal=None if self.device.is_cpu else self.device.ordinal)
         return WarpSolver(self.device, rtol=self.options.krylov_rtol)
 
     def _build_reduction(self) -> None:
@@ -226,11 +239,14 @@ class BlockModel:
             raise InputError("periodic: a tied node's partner is constrained differently")
         self.n_red = independent.size
         self._col = col
+        self._red_y = self.disc.node_positions[independent // 2, 1]    # reference height of each reduced dof
         nn = np.arange(2 * n)
         self._fold_matrix = sp.csr_matrix((np.ones(2 * n), (dof_master, nn)), shape=(2 * n, 2 * n))
         self._T_cache = None
         if getattr(self, "linear", None) is not None:
             self.linear.reset()
+            if hasattr(self.linear, "key"):
+                self.linear.key = self._red_y
 
     def reduction(self, active_nodes: np.ndarray, slope: np.ndarray):
         """``(T, T^T, dead)`` for the active contact nodes: the y dof of an active node follows its

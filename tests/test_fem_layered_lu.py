@@ -1,0 +1,140 @@
+"""The layered (block-tridiagonal) LU of warptribo.fem.layered_lu on its NumPy/LAPACK
+backend: the level sets of the FE block's tangent, exact solves against SuperLU, the
+hand-over of a system its block pivoting cannot take, and a sliding run on it against the
+SuperLU run (the CuPy backend runs the same algorithm on CUDA: bench/fem.py)."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+
+from warptribo.fem import (BlockSpec, FESliding, HyperelasticLaw, Motion, SineSurface, SolverOptions,
+                           ViscoHyperelastic)
+from warptribo.fem.layered_lu import LayeredLU, level_sets
+from warptribo.materials import standard_solid
+
+LAM = 100e-6
+AMP = 0.005 * LAM
+TAU = 5.58e-3
+V = LAM / (2 * math.pi * TAU)
+
+
+def _fe(nx=8, ny=4, solver="scipy"):
+    mat = ViscoHyperelastic.from_prony(standard_solid(), HyperelasticLaw(poisson=0.49995))
+    block = BlockSpec(width=LAM, height=LAM, nx=nx, ny=ny, grading=4.0, periodic=True)
+    return FESliding(block, mat, SineSurface([(AMP, LAM)]), pressure=0.05e6,
+                     solver=SolverOptions(linear_solver=solver), device="cpu")
+
+
+@pytest.fixture(scope="module")
+def tangent():
+    """The last Newton matrix of a pressed and slid Q2/P1 periodic cell (8 x 4 elements) with
+    the reference height of each unknown."""
+    fe = _fe()
+    got = {}
+    orig = fe.model.linear.solve
+
+    def keep(A, b):
+        got["A"], got["b"] = A.tocsr(), np.asarray(b)
+        return orig(A, b)
+
+    fe.model.linear.solve = keep
+    fe.press(2, 1e-6)
+    fe.slide(Motion(speed=V), LAM / V / 8, 2)
+    return got["A"], got["b"], fe.model._red_y
+
+
+def test_levels_are_element_rows(tangent):
+    """Breadth-first levels from the lowest unknowns of the bonded Q2 cell: the first two node
+    rows above the base alone, then two node rows (one element row) per level, 2 x (2 nx)
+    unknowns each, and every matrix entry joins equal or neighbouring levels."""
+    A, _, y = tangent
+    lev = level_sets(A, y)
+    sizes = np.bincount(lev)
+    nx, ny = 8, 4
+    assert sizes.tolist() == [2 * 2 * nx, 2 * 2 * nx] + [4 * 2 * nx] * (ny - 1)
+    r, c = A.nonzero()
+    assert np.abs(lev[r] - lev[c]).max() == 1
+    # a level is the set of nodes between two heights: the levels never interleave in y
+    order = np.argsort(lev, kind="stable")
+    assert np.all(np.diff(y[order][np.r_[0, np.flatnonzero(np.diff(lev[order])) + 1]]) > 0)
+
+
+def test_solve_matches_superlu(tangent):
+    """Two right-hand sides of the FE tangent: relative residual below 1e-12 and the same
+    solution as SuperLU to 1e-9 of its largest entry (the condensed near-incompressible
+    tangent amplifies round-off by about 1e4); the structure is reused for the same pattern."""
+    A, B, y = tangent
+    s = LayeredLU(y, backend="numpy")
+    X = s.solve(A, B)
+    ref = sla.spsolve(A.tocsc(), B)
+    for k in range(B.shape[1]):
+        assert np.linalg.norm(A @ X[:, k] - B[:, k]) <= 1e-12 * np.linalg.norm(B[:, k])
+        assert np.abs(X[:, k] - ref[:, k]).max() <= 1e-9 * np.abs(ref[:, k]).max()
+    st = s.structure
+    s.solve(A, B[:, 0])
+    assert s.structure is st and s.stats.factorisations == 2 and s.stats.fallbacks == 0
+
+
+def test_random_block_tridiagonal_with_shuffled_unknowns():
+    """A nonsymmetric, diagonally dominant block-tridiagonal matrix (6 layers of 5 to 9
+    unknowns) whose unknowns are shuffled: the levels recover the layers from the heights
+    and the solve agrees with a dense solve to 1e-12."""
+    rng = np.random.default_rng(3)
+    sizes = rng.integers(5, 10, 6)
+    starts = np.r_[0, np.cumsum(sizes)]
+    n = int(starts[-1])
+    M = np.zeros((n, n))
+    for k in range(sizes.size):
+        a, b = starts[k], starts[k + 1]
+        M[a:b, a:b] = rng.normal(size=(b - a, b - a))
+        if k:
+            M[a:b, starts[k - 1]:a] = rng.normal(size=(b - a, a - starts[k - 1]))
+            M[starts[k - 1]:a, a:b] = rng.normal(size=(a - starts[k - 1], b - a))
+    M += np.diag(np.abs(M).sum(axis=1) + 1)
+    layer = np.repeat(np.arange(sizes.size), sizes).astype(float)
+    p = rng.permutation(n)
+    Mp = M[np.ix_(p, p)]
+    b = rng.normal(size=n)
+    s = LayeredLU(layer[p], backend="numpy")
+    x = s.solve(sp.csr_matrix(Mp), b)
+    assert np.abs(x - np.linalg.solve(Mp, b)).max() <= 1e-12 * np.abs(x).max()
+    assert np.bincount(level_sets(sp.csr_matrix(Mp), layer[p])).tolist() == sizes.tolist()
+
+
+def test_singular_leading_block_goes_to_superlu():
+    """[[0, 1], [1, 0]] in two levels: the first diagonal block is singular, the matrix is not.
+    The block pivoting cannot take it; the solve hands the system to SuperLU, which solves it,
+    and counts the hand-over. A truly singular matrix stops with SuperLU's message."""
+    A = sp.csr_matrix(np.array([[0.0, 1.0], [1.0, 0.0]]))
+    s = LayeredLU(np.array([0.0, 1.0]), backend="numpy")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        x = s.solve(A, np.array([2.0, 3.0]))
+        assert np.allclose(x, [3.0, 2.0], rtol=0, atol=1e-15)
+        assert s.stats.fallbacks == 1
+        from warptribo.errors import SimulationError
+
+        with pytest.raises(SimulationError, match="singular"):
+            s.solve(sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]])), np.array([1.0, 2.0]))
+
+
+def test_sliding_run_on_the_layered_lu_matches_superlu():
+    """Press and four sliding steps with ``linear_solver="layered"`` (LAPACK backend on the
+    CPU) against the SuperLU run: the same Newton iterations and mu, penetration and contact
+    fraction to 1e-8 relative (both solve to round-off; the Newton tolerance is 1e-9)."""
+    rows = {}
+    for solver in ("scipy", "layered"):
+        fe = _fe(solver=solver)
+        fe.press(2, 1e-6)
+        rows[solver] = (fe.slide(Motion(speed=V), LAM / V / 8, 4), fe.summary())
+    a, b = rows["scipy"][0], rows["layered"][0]
+    assert [r.newton for r in a] == [r.newton for r in b]
+    for key in ("mu", "penetration", "contact_fraction"):
+        va, vb = np.array([getattr(r, key) for r in a]), np.array([getattr(r, key) for r in b])
+        assert np.abs(va - vb).max() <= 1e-8 * np.abs(va).max(), key
+    s = rows["layered"][1]
+    assert s["fallbacks"] == 0 and s["factorisations"] == s["linear_solves"]
