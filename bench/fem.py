@@ -40,6 +40,7 @@ GPU too (docs/fem.md, Speed), so the GPU gains 3-10 % and nx = 64 stays above 10
     python bench/fem.py --nx 16 32 64 128  # adds the 0.4 um node spacing
     python bench/fem.py --nx 32 --dt-check # and nx = 32 on 64 steps: the time-step error
     python bench/fem.py --device cuda                 # element kernels on the GPU, SuperLU on its host
+    python bench/fem.py --device cuda --solver layered   # element kernels and the layered LU on the GPU
     python bench/fem.py --device cuda --solver warp   # the device path (warp.fem + warp.sparse)
     python bench/fem.py --compare cuda               # the device path against the CPU reference
 

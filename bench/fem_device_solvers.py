@@ -1,6 +1,7 @@
 """Benchmark: sparse direct solves of the FE block's Newton matrix on the host (SuperLU, as
 warptribo.fem.linsolve.ScipySolver factorises it) and on a CUDA GPU (CuPy's
-``cupyx.scipy.sparse.linalg.spsolve`` and ``factorized``, and ``spilu``), speed and error.
+``cupyx.scipy.sparse.linalg.spsolve`` and ``factorized``, and ``spilu``; warptribo's layered LU
+on both), speed and error.
 
 The matrices are the tangents of bench/fem.py's case (the Table 4.1 cell A, 1 MPa, 10 mm/s,
 EPDM-like 49 arms, nu = 0.4999, Q2/P1): pressed in 6 steps and slid two steps of 1/32 period,
@@ -14,8 +15,14 @@ machine's CPU), nx = 64 / 128 (10,240 / 23,552 unknowns, 318,538 / 735,438 nonze
 SuperLU 0.120 / 0.223 s (residual 2.9e-14 / 1.4e-13), cupy spsolve 0.60 / 1.63 s (5.2e-14 /
 2.3e-13), cupy factorized 0.85 / 2.12 s (9.3e-14 / 5.6e-13); cupy spilu takes 0.73 s at
 nx = 64 and stops with "Factor is exactly singular" at nx = 128. On these 2-D cells the GPU
-direct solvers are 5-10x slower than SuperLU on the host, so the FE block keeps the host
-factorisation on a GPU machine too.
+direct solvers are 5-10x slower than SuperLU on the host. That is why warptribo.fem has its own
+GPU direct solver, the layered LU (warptribo.fem.layered_lu: block-tridiagonal LU over the
+mesh layers with dense cuSOLVER/cuBLAS blocks through CuPy); its rows here ("layered LU cupy",
+and "layered LU host" with LAPACK) time one factorisation, the solve and the host residual check.
+On this CPU (one BLAS thread, beside another FE job) at nx = 32 / 64: SuperLU 0.015 / 0.052 s,
+the layered LU on LAPACK 0.051 / 0.392 s (18 levels of up to 256 / 21 of up to 512 unknowns;
+residuals 2e-14 / 1.5e-13): on a CPU it is 3-8x slower than SuperLU and only the GPU backend is
+meant to be used.
 
     python bench/fem_device_solvers.py                      # build the matrices, host + CuPy (if present)
     python bench/fem_device_solvers.py --save-npz DIR       # also keep them (K64.npz, K128.npz)

@@ -86,7 +86,7 @@ class SolverOptions:
                                doc="scipy: SuperLU on the host (element assembly on the device); layered: block-"
                                    "tridiagonal LU over the mesh layers on the model's device (CuPy on CUDA, LAPACK "
                                    "on the CPU; fem.layered_lu); warp: Krylov with a diagonal preconditioner on the "
-                                   "device (stalls for nu -> 1/2); auto: layered on CUDA with CuPy, else scipy")
+                                   "device (stalls for nu -> 1/2); auto: scipy on every device")
     reuse_factorisation: bool = param(False, doc="keep the last LU factorisation as the GMRES preconditioner of "
                                                   "the next systems (scipy); refactorised when GMRES needs > 8 iterations")
     krylov_rtol: float = param(1e-11, lo=0.0, lo_open=True, hi=1e-3,
@@ -206,15 +206,10 @@ class BlockModel:
     def _make_linear_solver(self):
         choice = self.options.linear_solver
         if choice == "auto":
-            # measured on an H100 (docs/fem.md, Speed): the layered LU on the GPU beats the host's
-            # SuperLU; the diagonally preconditioned Krylov path is 4x slower than SuperLU at
-            # nu = 0.45 and does not converge at 0.4999. On the CPU SuperLU is the faster.
+            # measured on an H100: the diagonally preconditioned Krylov path is 4x slower than the
+            # host factorisation at nu = 0.45 and does not converge at 0.4999 (docs/fem.md); the
+            # layered LU is not yet timed on a GPU, so auto keeps SuperLU on every device
             choice = "scipy"
-            if not self.device.is_cpu:
-                from .layered_lu import cupy_usable
-
-                if cupy_usable():
-                    choice = "layered"
         self.linear_choice = choice
         if choice == "scipy":
             return ScipySolver(reuse=self.options.reuse_factorisation, rtol=self.options.krylov_rtol)
