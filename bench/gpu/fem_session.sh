@@ -23,8 +23,8 @@ nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader | 
 python3 -c "import cupy, warp; print('cupy', cupy.__version__, 'warp', warp.__version__)" 2>&1 | tail -1 | tee -a "$LOG"
 case "${1:-1}" in
   1)
-    step fem_layered_nx64 150 python3 bench/fem.py --device cuda --solver layered --nx 64 --max-periods 3
-    step fem_scipy_nx64 130 python3 bench/fem.py --device cuda --solver scipy --nx 64 --max-periods 3
+    step fem_layered_nx64 130 python3 bench/fem.py --device cuda --solver layered --nx 64 --max-periods 2
+    step fem_scipy_nx64 100 python3 bench/fem.py --device cuda --solver scipy --nx 64 --max-periods 2
     ;;
   2)
     step fem_layered_nx32_128 240 python3 bench/fem.py --device cuda --solver layered --nx 32 128 --max-periods 3

@@ -66,15 +66,6 @@ def _backend(name: str):
     raise InputError(f"backend: {name!r} is not one of 'cupy', 'numpy'")
 
 
-def cupy_usable() -> bool:
-    """True when CuPy imports and sees a CUDA device."""
-    try:
-        _backend("cupy")
-    except InputError:
-        return False
-    return True
-
-
 def level_sets(A: sp.csr_matrix, key: np.ndarray) -> np.ndarray:
     """Breadth-first level of every unknown in the graph of ``A`` (``A_ij != 0`` joins i and j),
     started from the unknowns with the smallest ``key`` (the reference height). Unknowns the
