@@ -8,7 +8,8 @@ Why: the sparse direct solvers CuPy offers (``cupyx.scipy.sparse.linalg.spsolve`
 its unknowns fall into layers (node rows) that couple only to the next layer up and down.
 Ordered by layer the matrix is block tridiagonal with dense blocks of a few hundred rows,
 and its LU is a sequence of dense factorisations and matrix products (cuSOLVER ``getrf`` /
-``getrs`` and cuBLAS ``gemm`` through CuPy) that a GPU does in milliseconds.
+``getrs`` and cuBLAS ``gemm`` through CuPy): dense work of the kind a GPU is built for (its
+measured speed, where there is one: docs/fem.md).
 
 The layers are the breadth-first level sets of the matrix graph started from the lowest
 unknowns (smallest reference ``y``, the bonded bottom of the block): by construction an
@@ -17,22 +18,22 @@ partition is always block tridiagonal (a dense matrix is the worst case: one lev
 the periodic Q2 cell a level is two node rows (one element row), 4 x nx unknowns. With
 ``D_k`` the diagonal blocks, ``L_k`` the blocks below and ``U_k`` above the diagonal, the
 factorisation is the block Thomas algorithm (Golub & Van Loan, Matrix Computations,
-4th ed., 2013, section 4.5.1)::
+4th ed., Johns Hopkins, 2013, section 4.5, block tridiagonal systems)::
 
     S_0 = D_0,  S_k = D_k - L_{k-1} X_{k-1},  X_k = S_k^-1 U_k      (S_k by LU, partial pivoting)
     w_k = S_k^-1 (b_k - L_{k-1} w_{k-1}),     x_k = w_k - X_k x_{k+1}
 
 It pivots inside the blocks only, which is stable for block diagonally dominant and for
-symmetric positive definite matrices (Golub & Van Loan, section 4.5.4): the condensed Q2/P1
-tangents are symmetric up to friction and definite away from instabilities (the same
-reason SuperLU keeps diagonal pivots on them, :mod:`.linsolve`). Every solve is checked on
+symmetric positive definite matrices (Golub & Van Loan, section 4.5, block diagonal
+dominance): the condensed Q2/P1 tangents are symmetric up to friction and definite away
+from instabilities (the same reason SuperLU keeps diagonal pivots on them, :mod:`.linsolve`). Every solve is checked on
 the host (``||A x - b|| / ||b||``) and refined once with the same factors when the residual
 exceeds ``rtol``; a system that still misses goes to SuperLU (``fallbacks`` in the stats),
 so the answer is as exact as the host path's.
 
 Cost per factorisation: about ``4.7 sum_k n_k^3`` flops for levels of ``n_k`` unknowns
-(nx = 64 periodic cell: 20 levels of 512, 1.3e10 flops), against the banded structure's
-``n b^2``; memory ``3 sum_k n_k^2`` numbers.
+(nx = 64 periodic cell: 2 levels of 256 and 19 of 512 unknowns, 1.2e10 flops); memory
+``3 sum_k n_k^2`` numbers.
 """
 
 from __future__ import annotations
@@ -166,6 +167,7 @@ class LayeredLU:
         self._factors = None
         self._A = None
         self._fallback = None
+        self.last_fallback: str | None = None      # why the last system went to SuperLU
         self.timing = {"scatter": 0.0, "factor": 0.0, "solve": 0.0, "check": 0.0}
         self._ordinal = device_ordinal
 
