@@ -103,6 +103,14 @@ def test_random_block_tridiagonal_with_shuffled_unknowns():
     x = s.solve(sp.csr_matrix(Mp), b)
     assert np.abs(x - np.linalg.solve(Mp, b)).max() <= 1e-12 * np.abs(x).max()
     assert np.bincount(level_sets(sp.csr_matrix(Mp), layer[p])).tolist() == sizes.tolist()
+    # a new pattern that joins the first and the last layer no longer fits the kept levels:
+    # they are recomputed and the solve stays exact
+    first, last = p.tolist().index(0), p.tolist().index(n - 1)
+    Mq = Mp.copy()
+    Mq[first, last] = Mq[last, first] = 1.0
+    x = s.solve(sp.csr_matrix(Mq), b)
+    assert np.abs(x - np.linalg.solve(Mq, b)).max() <= 1e-12 * np.abs(x).max()
+    assert s.structure.m < sizes.size and s.stats.fallbacks == 0
 
 
 def test_singular_leading_block_goes_to_superlu():

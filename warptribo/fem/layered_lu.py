@@ -26,10 +26,10 @@ factorisation is the block Thomas algorithm (Golub & Van Loan, Matrix Computatio
 It pivots inside the blocks only, which is stable for block diagonally dominant and for
 symmetric positive definite matrices (Golub & Van Loan, section 4.5, block diagonal
 dominance): the condensed Q2/P1 tangents are symmetric up to friction and definite away
-from instabilities (the same reason SuperLU keeps diagonal pivots on them, :mod:`.linsolve`). Every solve is checked on
-the host (``||A x - b|| / ||b||``) and refined once with the same factors when the residual
-exceeds ``rtol``; a system that still misses goes to SuperLU (``fallbacks`` in the stats),
-so the answer is as exact as the host path's.
+from instabilities (the same reason SuperLU keeps diagonal pivots on them, :mod:`.linsolve`).
+Every solve is checked on the host (``||A x - b|| / ||b||``) and refined once with the same
+factors when the residual exceeds ``rtol``; a system that still misses goes to SuperLU
+(``fallbacks`` in the stats), so the answer is as exact as the host path's.
 
 Cost per factorisation: about ``4.7 sum_k n_k^3`` flops for levels of ``n_k`` unknowns
 (nx = 64 periodic cell: 2 levels of 256 and 19 of 512 unknowns, 1.2e10 flops); memory
@@ -61,7 +61,7 @@ def _backend(name: str):
             if cp.cuda.runtime.getDeviceCount() < 1:
                 raise RuntimeError("no CUDA device")
         except Exception as exc:  # noqa: BLE001 - ImportError, CUDARuntimeError, missing libraries
-            raise InputError(f"linear_solver: 'cupy' needs CuPy and a CUDA device ({type(exc).__name__}: "
+            raise InputError(f"linear_solver: 'layered' on a CUDA device needs CuPy ({type(exc).__name__}: "
                              f"{str(exc)[:80]}); install the extra warptribo[cuda] or use 'scipy'") from exc
         return cp, cla
     raise InputError(f"backend: {name!r} is not one of 'cupy', 'numpy'")
@@ -95,8 +95,13 @@ def level_sets(A: sp.csr_matrix, key: np.ndarray) -> np.ndarray:
     return level
 
 
+class _LevelsMisfit(Exception):
+    """A matrix entry joins levels that are not neighbours (the levels of another pattern)."""
+
+
 class _Structure:
-    """Levels, permutation and scatter map of one sparsity pattern."""
+    """Levels, permutation and scatter map of one sparsity pattern; raises :class:`_LevelsMisfit`
+    when ``level`` does not make ``A`` block tridiagonal."""
 
     def __init__(self, A: sp.csr_matrix, level: np.ndarray):
         self.indptr = A.indptr.copy()
@@ -122,7 +127,7 @@ class _Structure:
         li, lj = level[rows], level[cols]
         diff = lj - li
         if diff.size and np.abs(diff).max() > 1:
-            raise SimulationError("layered LU: the levels are not block tridiagonal")  # pragma: no cover
+            raise _LevelsMisfit()
         ri, cj = local[rows], local[cols]
         flat = np.empty(rows.size, dtype=np.int64)
         s = diff == 0
@@ -137,14 +142,6 @@ class _Structure:
     def matches(self, A: sp.csr_matrix) -> bool:
         return (A.indptr.size == self.indptr.size and A.indices.size == self.indices.size
                 and np.array_equal(A.indptr, self.indptr) and np.array_equal(A.indices, self.indices))
-
-    def fits(self, A: sp.csr_matrix) -> bool:
-        """True when the levels of this structure keep ``A`` block tridiagonal."""
-        if A.shape[0] != self.level.size:
-            return False
-        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-        d = self.level[A.indices] - self.level[rows]
-        return not d.size or int(np.abs(d).max()) <= 1
 
 
 class LayeredLU:
@@ -162,7 +159,6 @@ class LayeredLU:
         self.max_level_size = max_level_size
         self.stats = LinearStats()
         self.structure: _Structure | None = None
-        self._level: np.ndarray | None = None
         self._flat_dev = None
         self._factors = None
         self._A = None
@@ -181,18 +177,22 @@ class LayeredLU:
 
     def reset(self) -> None:
         self.structure = None
-        self._level = None
         self._factors = None
         self._A = None
 
     # -- structure ------------------------------------------------------------------------
     def _prepare(self, A: sp.csr_matrix) -> _Structure:
-        st = self.structure
-        if st is not None and st.matches(A):
-            return st
-        if self._level is None or self._level.size != A.shape[0] or st is None or not st.fits(A):
-            self._level = level_sets(A, self.key)
-        st = _Structure(A, self._level)
+        old = self.structure
+        if old is not None and old.matches(A):
+            return old
+        st = None
+        if old is not None and old.level.size == A.shape[0]:
+            try:                      # a new pattern (another contact set) usually keeps the levels
+                st = _Structure(A, old.level)
+            except _LevelsMisfit:
+                pass
+        if st is None:
+            st = _Structure(A, level_sets(A, self.key))
         big = int(st.sizes.max()) if st.sizes.size else 0
         if big > self.max_level_size:
             raise SimulationError(f"layered LU: a level of {big} unknowns exceeds max_level_size "
@@ -268,18 +268,21 @@ class LayeredLU:
         X = self._apply(cols)
         t1 = time.perf_counter()
         Ac = self._A
-        nb = np.linalg.norm(cols, axis=0)
-        res = np.linalg.norm(Ac @ X - cols, axis=0)
-        bad = ~np.isfinite(res) | (res > self.rtol * np.maximum(nb, 1e-300))
-        if bad.any() and np.all(np.isfinite(X)):
+        nb = np.maximum(np.linalg.norm(cols, axis=0), 1e-300)
+
+        def relative_residual(X):
+            r = np.linalg.norm(Ac @ X - cols, axis=0) / nb
+            return np.where(np.isfinite(r), r, np.inf)
+
+        rel = relative_residual(X)
+        if np.any(rel > self.rtol) and np.all(np.isfinite(X)):
             X = X + self._apply(cols - Ac @ X)                       # one refinement with the same factors
             self.stats.refinements += 1
-            res = np.linalg.norm(Ac @ X - cols, axis=0)
-            bad = ~np.isfinite(res) | (res > self.rtol * np.maximum(nb, 1e-300))
+            rel = relative_residual(X)
         self.timing["solve"] += t1 - t0
         self.timing["check"] += time.perf_counter() - t1
-        if bad.any():
-            return self._fall_back(A, B, f"relative residual {float(np.max(res / np.maximum(nb, 1e-300))):.2e}")
+        if np.any(rel > self.rtol):
+            return self._fall_back(A, B, f"relative residual {float(rel.max()):.2e}")
         return X.reshape(B.shape)
 
     def _fall_back(self, A, B, why: str) -> np.ndarray:
