@@ -146,3 +146,89 @@ def test_sliding_run_on_the_layered_lu_matches_superlu():
         assert np.abs(va - vb).max() <= 1e-8 * np.abs(va).max(), key
     s = rows["layered"][1]
     assert s["fallbacks"] == 0 and s["factorisations"] == s["linear_solves"]
+
+
+class _DeviceArray(np.ndarray):
+    """A NumPy array standing in for a CuPy one: arithmetic with a plain host array raises, as
+    CuPy's does (it refuses implicit host-device transfers), and ``get()`` copies to the host."""
+
+    def get(self):
+        return np.array(self.view(np.ndarray))
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        if any(type(x) is np.ndarray for x in inputs):
+            raise TypeError(f"{ufunc.__name__}: a host array mixed with a device array")
+        plain = [x.view(np.ndarray) if isinstance(x, _DeviceArray) else x for x in inputs]
+        out = getattr(ufunc, method)(*plain, **kwargs)
+        return out.view(_DeviceArray) if isinstance(out, np.ndarray) else out
+
+
+def _fake_cupy():
+    """Modules ``cupy`` and ``cupyx.scipy.linalg`` with the calls the layered LU makes, on NumPy
+    and SciPy, strict about host/device arrays and about cupyx's keyword names."""
+    import contextlib
+    import types
+
+    import scipy.linalg as sla_dense
+
+    def dev(x):
+        if type(x) is not _DeviceArray:
+            raise TypeError(f"a {type(x).__name__} passed where CuPy needs a device array")
+        return x.view(np.ndarray)
+
+    cp = types.ModuleType("cupy")
+    cp.asarray = lambda x: np.array(x, dtype=getattr(x, "dtype", None)).view(_DeviceArray)
+    cp.zeros = lambda n, dtype=float: np.zeros(n, dtype=dtype).view(_DeviceArray)
+    cp.concatenate = lambda xs, axis=0: np.concatenate([dev(x) for x in xs], axis=axis).view(_DeviceArray)
+    used = {"devices": [], "syncs": 0}
+
+    @contextlib.contextmanager
+    def device(ordinal):
+        used["devices"].append(ordinal)
+        yield
+
+    class _Stream:
+        def synchronize(self):
+            used["syncs"] += 1
+
+    cp.cuda = types.SimpleNamespace(runtime=types.SimpleNamespace(getDeviceCount=lambda: 1), Device=device,
+                                    get_current_stream=_Stream)
+    la = types.ModuleType("cupyx.scipy.linalg")
+
+    def lu_factor(a, overwrite_a=False, check_finite=True):          # cupyx.scipy.linalg's signature
+        lu, piv = sla_dense.lu_factor(dev(a), overwrite_a=overwrite_a, check_finite=check_finite)
+        return lu.view(_DeviceArray), piv.view(_DeviceArray)
+
+    def lu_solve(lu_and_piv, b, trans=0, overwrite_b=False, check_finite=True):
+        lu, piv = lu_and_piv
+        x = sla_dense.lu_solve((dev(lu), dev(piv)), dev(b), trans=trans, overwrite_b=overwrite_b,
+                               check_finite=check_finite)
+        return x.view(_DeviceArray)
+
+    la.lu_factor, la.lu_solve = lu_factor, lu_solve
+    cupyx = types.ModuleType("cupyx")
+    cupyx.scipy = types.ModuleType("cupyx.scipy")
+    cupyx.scipy.linalg = la
+    return {"cupy": cp, "cupyx": cupyx, "cupyx.scipy": cupyx.scipy, "cupyx.scipy.linalg": la}, used
+
+
+def test_cupy_backend_on_a_strict_stand_in(tangent, monkeypatch):
+    """The CuPy code path (array transfers, cupyx.scipy.linalg calls, device context, stream
+    synchronisation) on a NumPy stand-in that refuses host arrays where CuPy would: the solve
+    equals the LAPACK backend's to round-off and no system goes to SuperLU. (Not a GPU test: it
+    checks the calls, not CuPy itself.)"""
+    import sys
+
+    mods, used = _fake_cupy()
+    for name, mod in mods.items():
+        monkeypatch.setitem(sys.modules, name, mod)
+    A, B, y = tangent
+    s = LayeredLU(y, backend="cupy", device_ordinal=0)
+    X = s.solve(A, B)
+    ref = LayeredLU(y, backend="numpy").solve(A, B)
+    assert type(X) is np.ndarray
+    assert np.abs(X - ref).max() <= 1e-12 * np.abs(ref).max()
+    assert s.stats.fallbacks == 0 and used["devices"] == [0] and used["syncs"] == 1
+    # the stand-in is strict: a host right-hand side in a device solve raises
+    with pytest.raises(TypeError, match="device array"):
+        mods["cupyx.scipy.linalg"].lu_solve(s._factors[0][0], B)
