@@ -1,7 +1,8 @@
 """The layered (block-tridiagonal) LU of warptribo.fem.layered_lu on its NumPy/LAPACK
 backend: the level sets of the FE block's tangent, exact solves against SuperLU, the
 hand-over of a system its block pivoting cannot take, and a sliding run on it against the
-SuperLU run (the CuPy backend runs the same algorithm on CUDA: bench/fem.py)."""
+SuperLU run; the CuPy backend's calls on a strict NumPy stand-in (its speed on CUDA:
+bench/fem.py)."""
 
 import math
 import warnings
