@@ -352,3 +352,35 @@ def test_case_warnings_go_to_stderr_unless_quiet(capsys):
     assert err.count("warptribo: warning: storage_T25C_B (FE): energy balance 1.050") == 1
     report_warnings(SimpleNamespace(quiet=True), "storage_T25C_B", res)
     assert capsys.readouterr().err == ""
+
+
+def test_period_means_are_reported_as_each_period_ends():
+    """slide_to_steady calls on_period after every period with that period's means, up to the
+    period whose mean mu is within fe_steady_tol of the one before; period_line states the
+    mean mu, the energy balance (dissipation + interface power over friction power) and the
+    Newton count (a stand-in model whose mu approaches 0.1 as 0.1 (1 + 0.5^k))."""
+    from types import SimpleNamespace
+
+    from warptribo.sliding.scenes.fe_cases import FEOptions, period_line, slide_to_steady
+
+    class Fake:
+        steps, k, n = [], 0, 0
+
+        def slide(self, motion, dt, n):
+            self.n += 1
+            period = (self.n - 1) // 4 + 1
+            mu = 0.1 * (1 + 0.5 ** period)
+            row = SimpleNamespace(mu=mu, mu_h=mu, mu_reaction=mu, Fx=mu, N=1.0, p_mean=1.0, penetration=0.0,
+                                  contact_fraction=0.5, dissipation=0.9 * mu, viscous_power=0.9 * mu,
+                                  friction_power=mu, interface_power=0.1 * mu, newton=3, t=self.n * dt)
+            return [row]
+
+    got = []
+    run = slide_to_steady(Fake(), None, 1.0, 4, FEOptions(fe_steady_tol=0.01),
+                          on_period=lambda k, m, w: got.append((k, m["mu"])))
+    # change from period k-1 to k, relative to period k: 0.5^k / (1 + 0.5^k) = 20, 11, 5.9, 3.0,
+    # 1.5, 0.78 % for k = 2..7 -> steady after period 7
+    assert [k for k, _ in got] == list(range(1, 8)) and run.steady and run.periods == 7
+    assert [mu for _, mu in got] == pytest.approx([0.1 * (1 + 0.5 ** k) for k in range(1, 8)], rel=1e-12)
+    line = period_line("joint_T25C_A+B", 3, run.means[2], 12.3)
+    assert line == "joint_T25C_A+B (FE): period 3: mean mu 0.1125, energy balance 1.0000, 3.00 Newton iterations per step, 12 s"

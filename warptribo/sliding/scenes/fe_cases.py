@@ -261,11 +261,12 @@ class FERun:
 
 
 def slide_to_steady(fe, motion, period_s: float, steps_per_period: int, opts: FEOptions, *, on_step=None,
-                    distance_period: float | None = None) -> FERun:
+                    on_period=None, distance_period: float | None = None) -> FERun:
     """Slide ``fe`` (already pressed) period by period (``steps_per_period`` equal steps of
     ``period_s`` / ``steps_per_period``) until the period means of mu differ by less than
     ``fe_steady_tol`` (relative, floor 1e-6) after at least ``fe_min_periods`` periods, at most
-    ``fe_max_periods``; ``on_step(row)`` is called after every step."""
+    ``fe_max_periods``; ``on_step(row)`` is called after every step, ``on_period(k, means,
+    wall_s)`` after every period."""
     from ...fem import period_mean
 
     dt = period_s / steps_per_period
@@ -284,6 +285,8 @@ def slide_to_steady(fe, motion, period_s: float, steps_per_period: int, opts: FE
         walls.append(time.perf_counter() - t0)
         rows_all += rows
         means.append(period_mean(rows))
+        if on_period is not None:
+            on_period(k, means[-1], walls[-1])
         if k >= opts.fe_min_periods:
             a, b = means[-1]["mu"], means[-2]["mu"]
             if abs(a - b) <= opts.fe_steady_tol * max(abs(a), 1e-6):
@@ -319,6 +322,12 @@ def run_case(fe, motion, period_s: float, steps_per_period: int, opts: FEOptions
         if snaps is not None:
             snaps.add(count["n"], t_s=r.t, s_m=r.s, mu=r.mu, penetration_m=r.penetration)
 
+    def on_period(k, m, wall_s):
+        # the period means as they come: a long case shows its approach to the steady state
+        if ctx is not None and not ctx.quiet:
+            lead = "\n" if prog is not None and prog.tty else ""       # off the redrawn bar line
+            print(f"{lead}warptribo: {period_line(label, k, m, wall_s)}", file=sys.stderr, flush=True)
+
     def flush():
         if snaps is not None:
             snaps.write(ctx.writer, view_group, view_label or label, view_attrs)
@@ -334,7 +343,7 @@ def run_case(fe, motion, period_s: float, steps_per_period: int, opts: FEOptions
         if snaps is not None:
             snaps.add(0, force=True, t_s=fe.steps[-1].t, s_m=0.0, mu=0.0, penetration_m=fe.steps[-1].penetration,
                       label="pressed")
-        run = slide_to_steady(fe, motion, period_s, steps_per_period, opts, on_step=on_step)
+        run = slide_to_steady(fe, motion, period_s, steps_per_period, opts, on_step=on_step, on_period=on_period)
     except SimulationError as exc:
         flush()
         raise SimulationError(f"{label} (model=fe): {exc}") from exc
@@ -347,6 +356,15 @@ def run_case(fe, motion, period_s: float, steps_per_period: int, opts: FEOptions
                   label="final")
     flush()
     return fe_result(fe, run, steps_per_period, time.perf_counter() - t_start)
+
+
+def period_line(label: str, k: int, m: dict, wall_s: float) -> str:
+    """One line on a finished sliding period of an FE case: its mean mu and energy balance
+    (dissipation + interface power over friction power, as in the case summary) and its wall time."""
+    fp = m["friction_power"]
+    energy = f"{(m['dissipation'] + m['interface_power']) / fp:.4f}" if fp > 0 else "n/a"
+    return (f"{label} (FE): period {k}: mean mu {m['mu']:.5g}, energy balance {energy}, "
+            f"{m['newton_per_step']:.2f} Newton iterations per step, {wall_s:.0f} s")
 
 
 ENERGY_WARN = 0.02      # relative miss of the energy balance that adds a warning to an FE case
