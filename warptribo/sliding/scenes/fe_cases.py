@@ -358,11 +358,18 @@ def run_case(fe, motion, period_s: float, steps_per_period: int, opts: FEOptions
     return fe_result(fe, run, steps_per_period, time.perf_counter() - t_start)
 
 
-def period_line(label: str, k: int, m: dict, wall_s: float) -> str:
-    """One line on a finished sliding period of an FE case: its mean mu and energy balance
-    (dissipation + interface power over friction power, as in the case summary) and its wall time."""
+def energy_balance(m: dict) -> Optional[float]:
+    """Dissipated power (dashpots + interface) over the friction power of one period's means
+    ``m`` (1 in a steady state); None without friction power."""
     fp = m["friction_power"]
-    energy = f"{(m['dissipation'] + m['interface_power']) / fp:.4f}" if fp > 0 else "n/a"
+    return (m["dissipation"] + m["interface_power"]) / fp if fp > 0 else None
+
+
+def period_line(label: str, k: int, m: dict, wall_s: float) -> str:
+    """One line on a finished sliding period of an FE case: its mean mu, :func:`energy_balance`,
+    Newton iterations per step and wall time."""
+    eb = energy_balance(m)
+    energy = f"{eb:.4f}" if eb is not None else "n/a"
     return (f"{label} (FE): period {k}: mean mu {m['mu']:.5g}, energy balance {energy}, "
             f"{m['newton_per_step']:.2f} Newton iterations per step, {wall_s:.0f} s")
 
@@ -401,7 +408,7 @@ def fe_result(fe, run: FERun, steps_per_period: int, wall_s: float) -> dict:
     # zero under a prescribed penetration): not part of the friction power
     normal_power = m["N"] * (rows[-1].penetration - d0) / (rows[-1].t - t0)
     b = fe.block
-    energy = (m["dissipation"] + m["interface_power"]) / fp if fp > 0 else None
+    energy = energy_balance(m)
     warnings = list(s["warnings"])
     energy_note = energy_warning(energy) if run.steady else None
     if energy_note:
